@@ -1,0 +1,69 @@
+"""Cell linked list (Monaghan & Lattanzio 1985; paper section 5) into a flat neighbour table.
+
+Cells have side ``radius`` (2h plus a small skin), so one table built at the start of a
+step serves every pass of that step, predictor positions included. A curtain's two
+particle groups are mutually invisible, and each is visible only from its own side, so
+fluid on one face never feels the other face's wall or dummies.
+"""
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True, inline="always")
+def visible(xa, sa, xb, sb, curtain_x):
+    """May particles a and b interact? ``s`` is 0, or the side (-1 seaward, +1 lee) of a
+    curtain particle group; a group is seen only from its own side of the curtain."""
+    if sa == 0 and sb == 0:
+        return True
+    if sa != 0 and sb != 0:
+        return sa == sb
+    if sa == 0:
+        return (xa - curtain_x) * sb > 0.0
+    return (xb - curtain_x) * sa > 0.0
+
+
+@numba.njit(cache=True)
+def build_neighbours(x, y, side, n_active, curtain_x, radius, table):
+    """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
+    wall) within ``radius``; returns ``(count, ok)``, ok False when a row overflowed
+    (particles clumped together: a blow-up)."""
+    n = x.size
+    xmin, ymin = x.min(), y.min()
+    ncx = int((x.max() - xmin) / radius) + 1
+    ncy = int((y.max() - ymin) / radius) + 1
+    cell = np.empty(n, np.int64)
+    start = np.zeros(ncx * ncy + 1, np.int64)
+    for i in range(n):
+        c = int((x[i] - xmin) / radius) * ncy + int((y[i] - ymin) / radius)
+        cell[i] = c
+        start[c + 1] += 1
+    for c in range(ncx * ncy):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    r2 = radius * radius
+    max_nb = table.shape[1]
+    count = np.zeros(n_active, np.int64)
+    for a in range(n_active):
+        cx = int((x[a] - xmin) / radius)
+        cy = int((y[a] - ymin) / radius)
+        k = 0
+        for ix in range(max(cx - 1, 0), min(cx + 2, ncx)):
+            for iy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+                c = ix * ncy + iy
+                for j in range(start[c], start[c + 1]):
+                    b = order[j]
+                    if b == a:
+                        continue
+                    dx = x[a] - x[b]
+                    dy = y[a] - y[b]
+                    if dx * dx + dy * dy < r2 and visible(x[a], side[a], x[b], side[b], curtain_x):
+                        if k == max_nb:
+                            return count, False
+                        table[a, k] = b
+                        k += 1
+        count[a] = k
+    return count, True

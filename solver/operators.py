@@ -1,0 +1,163 @@
+"""SPH operators of the paper, one numba loop over the neighbour table each.
+
+Particle kinds: 0 fluid, 1 wall, 2 dummy (see ``particles``). Walls and dummies are at rest.
+"""
+import math
+
+import numba
+import numpy as np
+
+from .kernel import kernel_dwdr, kernel_w
+
+
+@numba.njit(cache=True)
+def predictor(x, y, u, v, m, n_fluid, table, count, h, nu, rho0, gravity, dt, us, vs, xs, ys):
+    """Prediction step, Eqs (3)-(5): u* = u + (g + nu0 lap u) dt, r* = r + u* dt.
+
+    The laminar viscous term is Eq. (17) with mu = rho0 nu0 and densities rho0 (its
+    density factors differ from rho0 by the ~1% the projection allows; nu0 = 1e-6 m2/s
+    makes the whole term small). Walls and dummies have u = 0 (no slip)."""
+    for a in range(n_fluid):
+        ax = 0.0
+        ay = -gravity
+        for k in range(count[a]):
+            b = table[a, k]
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            r = math.sqrt(dx * dx + dy * dy)
+            if r < 2.0 * h and r > 1e-12:
+                f = 2.0 * nu * m[b] / rho0 * kernel_dwdr(r, h) / r
+                ax += f * (u[a] - u[b])
+                ay += f * (v[a] - v[b])
+        us[a] = u[a] + ax * dt
+        vs[a] = v[a] + ay * dt
+        xs[a] = x[a] + us[a] * dt
+        ys[a] = y[a] + vs[a] * dt
+
+
+@numba.njit(cache=True)
+def density(x, y, m, n_active, table, count, h, rho):
+    """Summation density, Eq. (12), for fluid and wall particles (self term included)."""
+    w0 = kernel_w(0.0, h)
+    for a in range(n_active):
+        s = m[a] * w0
+        for k in range(count[a]):
+            b = table[a, k]
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            s += m[b] * kernel_w(math.sqrt(dx * dx + dy * dy), h)
+        rho[a] = s
+
+
+@numba.njit(cache=True)
+def velocity_divergence(x, y, u, v, m, rho, n_active, table, count, h, mirrored, out):
+    """div u_a = sum_b (m_b/rho_b)(u_b - u_a) . grad_a W_ab, the difference form of the
+    SPH divergence (exact for a uniform field, unlike the symmetric Eq. (15) near a free
+    surface); used by the "mixed" PPE source. Mirrored boundary particles move with a
+    and drop out: the wall acts through the PPE's Neumann condition instead."""
+    for a in range(n_active):
+        s = 0.0
+        for k in range(count[a]):
+            b = table[a, k]
+            if mirrored[b]:
+                continue
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            r = math.sqrt(dx * dx + dy * dy)
+            if r < 2.0 * h and r > 1e-12:
+                f = m[b] / rho[b] * kernel_dwdr(r, h) / r
+                s += f * ((u[b] - u[a]) * dx + (v[b] - v[a]) * dy)
+        out[a] = s
+
+
+@numba.njit(cache=True)
+def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0, mirrored, us, vs,
+                      neumann, gx, gy):
+    """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
+    ``corrected`` the difference form sum_b V_b (P_b - P_a) grad W renormalised by the
+    kernel's first moment (Bonet & Lok 1999), with V_b = m_b/rho0 and divided by rho0.
+    It is exact for linear pressure even where the kernel is truncated at the free
+    surface, where (14) supplies only about half of the hydrostatic support and the
+    summation density understates the water's. A ``mirrored`` boundary neighbour carries
+    a's pressure continued by the PPE's Neumann condition,
+    P_b = P_a + neumann * u*_a . (r_b - r_a), neumann = rho0/dt (see ``pressure``)."""
+    for a in range(n_fluid):
+        pa = p[a] / (rho[a] * rho[a])
+        sx = 0.0
+        sy = 0.0
+        mxx = 0.0
+        mxy = 0.0
+        myx = 0.0
+        myy = 0.0
+        for k in range(count[a]):
+            b = table[a, k]
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            r = math.sqrt(dx * dx + dy * dy)
+            if r < 2.0 * h and r > 1e-12:
+                dw = kernel_dwdr(r, h) / r
+                pb = p[b]
+                if mirrored[b]:
+                    pb = p[a] - neumann * (us[a] * dx + vs[a] * dy)
+                if corrected:
+                    vb = m[b] / rho0
+                    f = vb * (pb - p[a]) * dw
+                    mxx -= vb * dx * dx * dw
+                    mxy -= vb * dx * dy * dw
+                    myx -= vb * dy * dx * dw
+                    myy -= vb * dy * dy * dw
+                else:
+                    f = m[b] * (pa + pb / (rho[b] * rho[b])) * dw
+                sx += f * dx
+                sy += f * dy
+        if corrected:
+            det = mxx * myy - mxy * myx
+            if det > 0.25:
+                # gradient = M^-T S, M_ij = sum_b V_b (r_b - r_a)_i (grad_a W)_j
+                cx = (myy * sx - myx * sy) / det
+                cy = (-mxy * sx + mxx * sy) / det
+                sx, sy = cx, cy
+            sx /= rho0
+            sy /= rho0
+        gx[a] = sx
+        gy[a] = sy
+
+
+@numba.njit(cache=True)
+def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
+    """Correction and position update, Eqs (6)-(8): u(t+1) = u* - dt (grad P / rho)_a with
+    the gradient taken at the predicted positions r* = (xs, ys); then
+    r(t+1) = r(t) + (u(t) + u(t+1)) dt/2 (Eq. 8, ``centred``) or r(t+1) = r* + dt (u(t+1) - u*),
+    the displacement the PPE's density target assumes. ``x, y, u, v`` hold r(t), u(t) on
+    entry and r(t+1), u(t+1) on return."""
+    for a in range(n_fluid):
+        un = us[a] - dt * gx[a]
+        vn = vs[a] - dt * gy[a]
+        if centred:
+            x[a] += 0.5 * (u[a] + un) * dt
+            y[a] += 0.5 * (v[a] + vn) * dt
+        else:
+            x[a] = xs[a] + (un - us[a]) * dt
+            y[a] = ys[a] + (vn - vs[a]) * dt
+        u[a] = un
+        v[a] = vn
+
+
+@numba.njit(cache=True)
+def wall_pressure(x, y, p, kind, n_fluid, walls, table, count, h, rho0_g, out):
+    """Pressure of wall particles from their fluid neighbours (Adami et al. 2012, walls at
+    rest): the Shepard average of P_f + rho0 g (y_f - y_w); zero for a dry wall particle."""
+    for k in range(walls.size):
+        a = walls[k]
+        s = 0.0
+        ws = 0.0
+        for j in range(count[a]):
+            b = table[a, j]
+            if b >= n_fluid:
+                continue
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            w = kernel_w(math.sqrt(dx * dx + dy * dy), h)
+            s += w * (p[b] + rho0_g * (y[b] - y[a]))
+            ws += w
+        out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0

@@ -1,0 +1,165 @@
+"""Particles for a scene: fluid carrying the exact solitary wave, wall and dummy layers.
+
+Only what the scene asks for is built: the bed and the flume's two end walls always, a
+curtain only when the scene has one. Wall particles lie half a spacing outside the
+physical boundary (so fluid touches it at l0/2), dummy layers behind them (paper 4.1).
+
+Arrays are ordered fluid, then wall, then dummy particles; ``n_active`` = fluid + wall are
+the particles that carry neighbour lists and (unless on the free surface) PPE unknowns.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .kernel import kernel_w
+from .scene import Curtain, Scene, VerticalWall
+from .waves import exact_solitary_wave
+
+FLUID, WALL, DUMMY = 0, 1, 2
+NO_FACE, SEAWARD_FACE, LEE_FACE = 0, 1, 2
+
+
+@dataclass
+class Particles:
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    p: np.ndarray
+    m: np.ndarray
+    kind: np.ndarray     # FLUID, WALL, DUMMY
+    side: np.ndarray     # 0, or -1 / +1 for the seaward / lee particle group of a curtain
+    mirror: np.ndarray   # for a dummy: index of the wall particle whose pressure it takes
+    face: np.ndarray     # SEAWARD_FACE / LEE_FACE for wall particles on the structure's faces
+    n_fluid: int
+    n_wall: int
+    curtain_x: float     # x of the curtain's centre plane (inf when there is none)
+
+    @property
+    def n_active(self) -> int:
+        return self.n_fluid + self.n_wall
+
+    @property
+    def size(self) -> int:
+        return self.x.size
+
+
+def lattice_mass(l0: float, h: float, rho0: float) -> float:
+    """Mass of a particle of a square lattice of spacing l0 whose summation density (12)
+    is exactly rho0 (the kernel sum of a discrete lattice is not exactly 1/l0^2)."""
+    n = int(np.ceil(2 * h / l0)) + 1
+    i = np.arange(-n, n + 1) * l0
+    xx, yy = np.meshgrid(i, i)
+    total = sum(kernel_w(r, h) for r in np.hypot(xx, yy).ravel())
+    return rho0 / total
+
+
+def _wall_block(xs, ys, side=0, face=NO_FACE):
+    xx, yy = np.meshgrid(np.asarray(xs, float), np.asarray(ys, float), indexing="ij")
+    n = xx.size
+    return dict(x=xx.ravel(), y=yy.ravel(), side=np.full(n, side, np.int8), face=np.full(n, face, np.int8))
+
+
+def _concat(blocks):
+    if not blocks:
+        return dict(x=np.zeros(0), y=np.zeros(0), side=np.zeros(0, np.int8), face=np.zeros(0, np.int8))
+    return {k: np.concatenate([b[k] for b in blocks]) for k in blocks[0]}
+
+
+def build_particles(scene: Scene) -> Particles:
+    """Lay out fluid, wall and dummy particles for ``scene`` and give the fluid the exact
+    solitary wave's elevation, velocity and pressure (Tanaka 1986, as in the paper)."""
+    num = scene.numerics
+    d, l0 = scene.depth, scene.spacing
+    h = num.h_over_l0 * l0
+    g, rho0 = num.gravity, num.rho0
+    length = scene.flume_length
+    nd = num.dummy_layers
+    eps = scene.wave.epsilon if scene.wave is not None else 0.0
+    wave = exact_solitary_wave(eps) if scene.wave is not None else None
+    crest = scene.crest_x
+    m0 = lattice_mass(l0, h, rho0)
+
+    # Fluid: columns on the lattice, each stretched so its top particle sits l0/2 below eta.
+    xc = (np.arange(int(round(length / l0))) + 0.5) * l0
+    eta = wave.surface((xc - crest) / d) * d if wave is not None else np.zeros_like(xc)
+    xs, ys, ms = [], [], []
+    for x, e in zip(xc, eta):
+        col = d + e
+        n = max(1, int(round(col / l0)))
+        dy = col / n
+        xs.append(np.full(n, x))
+        ys.append((np.arange(n) + 0.5) * dy)
+        ms.append(np.full(n, m0 * dy / l0))
+    fx, fy, fm = np.concatenate(xs), np.concatenate(ys), np.concatenate(ms)
+
+    walls = []
+    top_right = d * (1.0 + 3.0 * eps) + 4 * l0
+    top_left = d * (1.0 + 2.0 * eps) + 4 * l0
+    layers = np.arange(1, nd + 1) * l0
+    # Bed and its dummy layers; under the end walls' dummies the bed row is dummy too, so
+    # every wall particle touches the fluid side.
+    bed_x = np.arange(-0.5 * l0, length + 0.5 * l0 + 1e-9 * l0, l0)
+    corner_x = np.concatenate([-0.5 * l0 - layers, length + 0.5 * l0 + layers])
+    walls.append(("wall", _wall_block(bed_x, [-0.5 * l0])))
+    walls.append(("dummy", _wall_block(bed_x, -0.5 * l0 - layers)))
+    walls.append(("dummy", _wall_block(corner_x, -0.5 * l0 - np.arange(0, nd + 1) * l0)))
+    # Left end wall.
+    ly = np.arange(0.5 * l0, top_left, l0)
+    walls.append(("wall", _wall_block([-0.5 * l0], ly)))
+    walls.append(("dummy", _wall_block(-0.5 * l0 - layers, ly)))
+    # Right end wall: the structure itself for a VerticalWall scene.
+    ry = np.arange(0.5 * l0, top_right, l0)
+    rface = SEAWARD_FACE if isinstance(scene.structure, VerticalWall) else NO_FACE
+    walls.append(("wall", _wall_block([length + 0.5 * l0], ry, face=rface)))
+    walls.append(("dummy", _wall_block(length + 0.5 * l0 + layers, ry)))
+
+    curtain_x = np.inf
+    if isinstance(scene.structure, Curtain):
+        curtain_x = scene.curtain_x
+        tip = scene.curtain_tip
+        cy = np.arange(tip + 0.5 * l0, top_right, l0)
+        walls.append(("wall", _wall_block([curtain_x - 0.5 * l0], cy, side=-1, face=SEAWARD_FACE)))
+        walls.append(("dummy", _wall_block(curtain_x - 0.5 * l0 + layers, cy, side=-1)))
+        walls.append(("wall", _wall_block([curtain_x + 0.5 * l0], cy, side=1, face=LEE_FACE)))
+        walls.append(("dummy", _wall_block(curtain_x + 0.5 * l0 - layers, cy, side=1)))
+        keep = ~((np.abs(fx - curtain_x) < l0) & (fy > tip))
+        fx, fy, fm = fx[keep], fy[keep], fm[keep]
+
+    wall = _concat([b for k, b in walls if k == "wall"])
+    dummy = _concat([b for k, b in walls if k == "dummy"])
+    nf, nw, ndm = fx.size, wall["x"].size, dummy["x"].size
+
+    x = np.concatenate([fx, wall["x"], dummy["x"]])
+    y = np.concatenate([fy, wall["y"], dummy["y"]])
+    kind = np.concatenate([np.full(nf, FLUID), np.full(nw, WALL), np.full(ndm, DUMMY)]).astype(np.int8)
+    side = np.concatenate([np.zeros(nf, np.int8), wall["side"], dummy["side"]])
+    face = np.concatenate([np.zeros(nf, np.int8), wall["face"], dummy["face"]])
+    m = np.concatenate([fm, np.full(nw + ndm, m0)])
+
+    # Each dummy takes the pressure of the nearest wall particle of its own group.
+    mirror = np.full(x.size, -1, np.int32)
+    for s in np.unique(side[nf:]):
+        widx = nf + np.flatnonzero(wall["side"] == s)
+        didx = nf + nw + np.flatnonzero(dummy["side"] == s)
+        if didx.size:
+            _, near = cKDTree(np.column_stack([x[widx], y[widx]])).query(np.column_stack([x[didx], y[didx]]))
+            mirror[didx] = widx[near]
+
+    # Initial velocity and pressure: exact wave where it is non-negligible, still water elsewhere.
+    u = np.zeros(x.size)
+    v = np.zeros(x.size)
+    p = rho0 * g * np.clip(d - y, 0.0, None)
+    near = np.flatnonzero((np.abs(x[:nf] - crest) < scene.tail)) if wave is not None else []
+    if len(near):
+        uu, vv = wave.velocity((x[near] - crest) / d, y[near] / d - 1.0)
+        scale = np.sqrt(g * d)
+        u[near], v[near] = uu * scale, vv * scale
+        p[near] = np.clip(wave.pressure((x[near] - crest) / d, y[near] / d - 1.0), 0.0, None) * rho0 * g * d
+    p[nf + nw:] = p[mirror[nf + nw:]]
+
+    return Particles(x=x, y=y, u=u, v=v, p=p, m=m, kind=kind, side=side, mirror=mirror, face=face,
+                     n_fluid=nf, n_wall=nw, curtain_x=float(curtain_x))

@@ -1,0 +1,160 @@
+"""Pressure Poisson equation, Eqs (10) and (16), and its preconditioned CG solve.
+
+Unknowns are the fluid and wall particles that are not on the free surface (P = 0 there,
+a Dirichlet condition). Row a of Eq. (16) times m_a reads
+
+    sum_b A_ab (P_a - P_b) = m_a (rho*_a - rho0) / (rho0 dt^2),
+    A_ab = -8 m_a m_b dW/dr / (|r_ab| (rho_a + rho_b)^2) > 0,
+
+which is symmetric (A_ab = A_ba) and diagonally dominant: an SPD M-matrix. Boundary
+particles outside the unknowns are "mirrored": seen from row a they carry P_a continued
+by the Neumann condition of the projection, so their terms leave the matrix symmetric.
+In the paper's treatment (section 4.1) wall particles are unknowns and only dummies are
+mirrored, homogeneously (P_d = P_w ~ P_a). The solve is CG preconditioned by the diagonal-based incomplete
+Cholesky factorisation (DIC, exact IC(0) for 5-point stencils), warm-started from the
+previous pressure and stopped at a relative residual.
+"""
+import math
+
+import numba
+import numpy as np
+
+from .kernel import kernel_dwdr
+
+
+@numba.njit(cache=True)
+def assemble_ppe(x, y, us, vs, m, rho, mirrored, n_active, table, count, h, unknown, n_unknown, known, neumann):
+    """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
+    in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
+    particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
+    pressure continued by the Neumann condition dP/dn = (rho0/dt) u* . n of the
+    projection, P_b = P_a + neumann * u*_a . (r_b - r_a) with neumann = rho0/dt (0 gives
+    the homogeneous condition of the paper's dummies); its known part moves to the
+    right-hand side. Other known neighbours (the free surface) contribute A_ab known_b."""
+    indptr = np.zeros(n_unknown + 1, np.int64)
+    for a in range(n_active):
+        i = unknown[a]
+        if i < 0:
+            continue
+        c = 1
+        for k in range(count[a]):
+            if unknown[table[a, k]] >= 0:
+                c += 1
+        indptr[i + 1] = c
+    for i in range(n_unknown):
+        indptr[i + 1] += indptr[i]
+    indices = np.empty(indptr[-1], np.int64)
+    data = np.zeros(indptr[-1])
+    bc = np.zeros(n_unknown)
+    for a in range(n_active):
+        i = unknown[a]
+        if i < 0:
+            continue
+        start = indptr[i]
+        indices[start] = i
+        pos = start + 1
+        diag = 0.0
+        for k in range(count[a]):
+            b = table[a, k]
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            r = math.sqrt(dx * dx + dy * dy)
+            if r >= 2.0 * h or r < 1e-12:
+                coef = 0.0
+            else:
+                rs = rho[a] + rho[b]
+                coef = -8.0 * m[a] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
+            if mirrored[b]:
+                bc[i] -= coef * neumann * (us[a] * dx + vs[a] * dy)
+                continue
+            diag += coef
+            j = unknown[b]
+            if j >= 0:
+                indices[pos] = j
+                data[pos] = -coef
+                pos += 1
+            else:
+                bc[i] += coef * known[b]
+        data[start] = diag
+    return indptr, indices, data, bc
+
+
+@numba.njit(cache=True)
+def _dic_factor(indptr, indices, data):
+    n = indptr.size - 1
+    dinv = np.empty(n)
+    dd = np.empty(n)
+    for i in range(n):
+        dd[i] = data[indptr[i]]
+    for i in range(n):
+        dinv[i] = 1.0 / dd[i]
+        for p in range(indptr[i] + 1, indptr[i + 1]):
+            j = indices[p]
+            if j > i:
+                dd[j] -= data[p] * data[p] * dinv[i]
+    return dinv
+
+
+@numba.njit(cache=True)
+def _dic_apply(indptr, indices, data, dinv, r, z):
+    """z = M^-1 r with M = (D + L) D^-1 (D + U)."""
+    n = r.size
+    for i in range(n):
+        s = r[i]
+        for p in range(indptr[i] + 1, indptr[i + 1]):
+            j = indices[p]
+            if j < i:
+                s -= data[p] * z[j]
+        z[i] = s * dinv[i]
+    for i in range(n - 1, -1, -1):
+        s = 0.0
+        for p in range(indptr[i] + 1, indptr[i + 1]):
+            j = indices[p]
+            if j > i:
+                s += data[p] * z[j]
+        z[i] -= s * dinv[i]
+
+
+@numba.njit(cache=True)
+def _matvec(indptr, indices, data, xv, out):
+    for i in range(indptr.size - 1):
+        s = 0.0
+        for p in range(indptr[i], indptr[i + 1]):
+            s += data[p] * xv[indices[p]]
+        out[i] = s
+
+
+@numba.njit(cache=True)
+def solve_pcg(indptr, indices, data, b, xv, tol, max_iter):
+    """Solve A x = b in place (x holds the warm start). Returns (iterations, relative
+    residual); iterations == max_iter + 1 means no convergence."""
+    n = b.size
+    bnorm = math.sqrt(np.dot(b, b))
+    if bnorm == 0.0:
+        xv[:] = 0.0
+        return 0, 0.0
+    dinv = _dic_factor(indptr, indices, data)
+    r = np.empty(n)
+    _matvec(indptr, indices, data, xv, r)
+    r = b - r
+    z = np.empty(n)
+    _dic_apply(indptr, indices, data, dinv, r, z)
+    pdir = z.copy()
+    rz = np.dot(r, z)
+    q = np.empty(n)
+    res = math.sqrt(np.dot(r, r)) / bnorm
+    for it in range(max_iter):
+        if res < tol:
+            return it, res
+        _matvec(indptr, indices, data, pdir, q)
+        alpha = rz / np.dot(pdir, q)
+        xv += alpha * pdir
+        r -= alpha * q
+        res = math.sqrt(np.dot(r, r)) / bnorm
+        _dic_apply(indptr, indices, data, dinv, r, z)
+        rz_new = np.dot(r, z)
+        pdir = z + (rz_new / rz) * pdir
+        rz = rz_new
+    if res < tol:
+        return max_iter, res
+    return max_iter + 1, res

@@ -1,0 +1,232 @@
+"""Declarative, validated description of a numerical flume (paper sections 6 and 7).
+
+A ``Scene`` says what is modelled: still-water depth, the incident ``SolitaryWave``, an
+optional structure (``VerticalWall`` at the right end, or a ``Curtain``), wave gauges and the
+particle spacing (directly as ``l0`` or through a fidelity preset). Every bad value fails
+here, naming the field, the value and the valid range, before any particle exists.
+
+Lengths are metres, measured from the flume's left end (x) and from the bed (y).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+import math
+
+from .waves import MAX_EPSILON, tail_distance
+
+FIDELITY_DEPTH_FRACTION = {"draft": 1.0 / 10.0, "paper": 1.0 / 20.0, "fine": 1.0 / 40.0}
+MIN_PARTICLES_PER_DEPTH = 8
+FLUME_RUN_OUT = 25.0  # depths of flat flume beyond the wave's tail when no structure is given
+CURTAIN_LEE_ROOM = 10.0  # depths beyond the tail on the lee side of a curtain, length=None
+
+
+def _fail(field_name: str, value, valid: str):
+    raise ValueError(f"{field_name} = {value!r} is invalid: {valid}")
+
+
+@dataclass(frozen=True)
+class SolitaryWave:
+    """Incident solitary wave of amplitude epsilon = a/d, travelling in +x.
+
+    ``crest_x=None`` places the crest so that the elevation at the structure (or at the
+    flume's far end) is below 1e-5 d at t = 0, the paper's rule.
+    """
+
+    epsilon: float
+    crest_x: float | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.epsilon, (int, float)) or not 0.0 < self.epsilon <= MAX_EPSILON:
+            _fail("wave.epsilon", self.epsilon,
+                  f"must lie in (0, {MAX_EPSILON}]; no stable solitary wave exists beyond (Tanaka 1986)")
+
+
+@dataclass(frozen=True)
+class VerticalWall:
+    """Impermeable vertical wall closing the right end of the flume (paper section 6)."""
+
+
+@dataclass(frozen=True)
+class Curtain:
+    """Thin, rigid, impermeable curtain wall at ``x`` (m); its tip lies ``immersion * d``
+    below still water (immersion = d_immer/d, paper section 7); water passes underneath."""
+
+    x: float
+    immersion: float
+
+    def __post_init__(self):
+        if not isinstance(self.immersion, (int, float)) or not 0.0 <= self.immersion < 1.0:
+            _fail("structure.immersion", self.immersion, "must satisfy 0 <= immersion < 1 (d_immer/d)")
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Settings of the ISPH scheme. Defaults are the paper's choices where it makes one.
+
+    courant       factor C of the time-step limits dt <= C l0/Vmax (Eq. 18) and
+                  dt <= C l0^2/nu (Eq. 19); Vmax is floored at sqrt(g l0), which bounds dt
+                  in still water (a gravity-wave limit the paper leaves implicit)
+    h_over_l0     smoothing length h / l0 (paper: 2)
+    viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2)
+    surface_threshold  a particle whose density is below (1 - threshold) rho0 is a
+                  free-surface particle with P = 0 (paper section 4.2: 0.01)
+    source        PPE source: "density" is the paper's density invariance (Eq. 10);
+                  "mixed" adds the velocity divergence and keeps a fraction
+                  ``density_relaxation`` of the density term (Asai et al. 2012)
+    ppe_tolerance relative residual |r|/|b| at which the preconditioned CG stops
+    ppe_max_iterations  the solve fails (a blow-up) past this many iterations
+    shifting      particle-shifting coefficient (Lind et al. 2012), 0 = off (paper)
+    dummy_layers  layers of dummy particles behind each wall (paper: "several")
+    """
+
+    courant: float = 0.1
+    h_over_l0: float = 2.0
+    viscosity: float = 1.0e-6
+    surface_threshold: float = 0.01
+    source: str = "density"
+    density_relaxation: float = 1.0
+    ppe_tolerance: float = 1.0e-6
+    ppe_max_iterations: int = 2000
+    walls: str = "mirror"
+    surface_pressure: str = "hydrostatic"
+    gradient: str = "corrected"
+    position_update: str = "centred"
+    shifting: float = 0.0
+    dummy_layers: int = 3
+    gravity: float = 9.81
+    rho0: float = 1000.0
+
+    def __post_init__(self):
+        if not 0.0 < self.courant:
+            _fail("numerics.courant", self.courant, "must be > 0 (paper: 0.1)")
+        if not 1.0 <= self.h_over_l0 <= 3.0:
+            _fail("numerics.h_over_l0", self.h_over_l0, "must lie in [1, 3] (paper: 2)")
+        if not self.viscosity >= 0.0:
+            _fail("numerics.viscosity", self.viscosity, "must be >= 0 m2 s-1")
+        if not 0.0 < self.surface_threshold < 0.5:
+            _fail("numerics.surface_threshold", self.surface_threshold, "must lie in (0, 0.5) (paper: 0.01)")
+        if self.source not in ("density", "mixed"):
+            _fail("numerics.source", self.source, 'must be "density" (paper) or "mixed"')
+        if not 0.0 <= self.density_relaxation <= 1.0:
+            _fail("numerics.density_relaxation", self.density_relaxation, "must lie in [0, 1]")
+        if self.walls not in ("ppe", "mirror"):
+            _fail("numerics.walls", self.walls, 'must be "ppe" (paper 4.1) or "mirror"')
+        if self.surface_pressure not in ("zero", "hydrostatic"):
+            _fail("numerics.surface_pressure", self.surface_pressure, 'must be "zero" (paper 4.2) or "hydrostatic"')
+        if self.gradient not in ("symmetric", "corrected"):
+            _fail("numerics.gradient", self.gradient, 'must be "symmetric" (paper Eq. 14) or "corrected"')
+        if self.position_update not in ("centred", "projected"):
+            _fail("numerics.position_update", self.position_update, 'must be "centred" (paper Eq. 8) or "projected"')
+        if not 0.0 < self.ppe_tolerance < 1.0:
+            _fail("numerics.ppe_tolerance", self.ppe_tolerance, "must lie in (0, 1)")
+        if not 0.0 <= self.shifting <= 1.0:
+            _fail("numerics.shifting", self.shifting, "must lie in [0, 1]")
+        if not 2 <= self.dummy_layers <= 6:
+            _fail("numerics.dummy_layers", self.dummy_layers, "must lie in 2..6")
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A solitary wave (or still water, ``wave=None``) in a flume of still-water depth ``depth`` (m), optionally against a
+    structure. ``length=None`` sizes the flume from the wave and the structure: it holds
+    the wave's tails down to 1e-5 d and, for a curtain, room on the lee side for the
+    transmitted wave. ``l0`` overrides the fidelity presets draft (d/10), paper (d/20) and
+    fine (d/40). Gauge positions (m) record the free-surface elevation."""
+
+    depth: float
+    wave: SolitaryWave | None
+    structure: VerticalWall | Curtain | None = None
+    gauges: tuple = ()
+    length: float | None = None
+    l0: float | None = None
+    fidelity: str = "paper"
+    numerics: Numerics = field(default_factory=Numerics)
+
+    def __post_init__(self):
+        if not isinstance(self.depth, (int, float)) or not self.depth > 0.0:
+            _fail("depth", self.depth, "must be > 0 m")
+        if self.wave is not None and not isinstance(self.wave, SolitaryWave):
+            _fail("wave", self.wave, "must be a SolitaryWave, or None for still water")
+        if self.wave is None and self.length is None:
+            _fail("length", None, "must be given for still water (wave=None)")
+        if self.structure is not None and not isinstance(self.structure, (VerticalWall, Curtain)):
+            _fail("structure", self.structure, "must be None, VerticalWall() or Curtain(x, immersion)")
+        if self.fidelity not in FIDELITY_DEPTH_FRACTION:
+            _fail("fidelity", self.fidelity, f"must be one of {sorted(FIDELITY_DEPTH_FRACTION)}")
+        object.__setattr__(self, "gauges", tuple(float(g) for g in self.gauges))
+        spacing = self.spacing
+        if not spacing > 0.0 or self.depth / spacing < MIN_PARTICLES_PER_DEPTH - 1e-9:
+            _fail("l0", spacing, f"must be > 0 and give at least {MIN_PARTICLES_PER_DEPTH} particles per depth "
+                  f"(l0 <= {self.depth / MIN_PARTICLES_PER_DEPTH:g} m for depth {self.depth:g} m)")
+        if self.length is not None and not self.length >= 10 * spacing:
+            _fail("length", self.length, f"must be >= 10 l0 = {10 * spacing:g} m")
+        total = self.flume_length
+        if isinstance(self.structure, Curtain):
+            c = self.structure
+            if not 4 * spacing <= c.x <= total - 4 * spacing:
+                _fail("structure.x", c.x, f"must lie inside the flume, in [{4 * spacing:g}, {total - 4 * spacing:g}] m")
+        crest = self.crest_x
+        limit = self.structure_x
+        if self.wave is not None and not 0.0 < crest < limit:
+            _fail("wave.crest_x", crest, f"must lie inside the flume, seaward of the structure: (0, {limit:g}) m")
+        for i, g in enumerate(self.gauges):
+            if not 0.0 < g < total:
+                _fail(f"gauges[{i}]", g, f"must lie inside the flume, in (0, {total:g}) m")
+
+    # Derived geometry -------------------------------------------------------------------
+    @property
+    def spacing(self) -> float:
+        """Initial particle spacing l0 (m)."""
+        if self.l0 is not None:
+            return float(self.l0)
+        return self.depth * FIDELITY_DEPTH_FRACTION[self.fidelity]
+
+    @property
+    def tail(self) -> float:
+        """Distance (m) from the crest at which the wave's elevation falls below 1e-5 d."""
+        return tail_distance(self.wave.epsilon) * self.depth if self.wave is not None else 0.0
+
+    @property
+    def flume_length(self) -> float:
+        """Length (m) of the modelled flume, snapped to whole particle spacings."""
+        if self.length is not None:
+            raw = self.length
+        elif isinstance(self.structure, VerticalWall):
+            raw = (self.wave.crest_x + self.tail) if self.wave.crest_x is not None else 2.0 * self.tail
+        elif isinstance(self.structure, Curtain):
+            raw = self.structure.x + self.tail + CURTAIN_LEE_ROOM * self.depth
+        else:
+            crest = self.wave.crest_x if self.wave.crest_x is not None else self.tail
+            raw = crest + self.tail + FLUME_RUN_OUT * self.depth
+        return round(raw / self.spacing) * self.spacing
+
+    @property
+    def structure_x(self) -> float:
+        """x (m) of the structure's seaward face, or of the flume's far end without one."""
+        if isinstance(self.structure, Curtain):
+            return self.curtain_x - self.spacing
+        return self.flume_length
+
+    @property
+    def curtain_x(self) -> float:
+        """Curtain centre (m), snapped to the particle lattice."""
+        return round(self.structure.x / self.spacing) * self.spacing
+
+    @property
+    def curtain_tip(self) -> float:
+        """Height (m) of the curtain's tip above the bed, snapped to the particle lattice."""
+        return round(self.depth * (1.0 - self.structure.immersion) / self.spacing) * self.spacing
+
+    @property
+    def crest_x(self) -> float:
+        """Initial crest position (m); NaN for still water."""
+        if self.wave is None:
+            return float("nan")
+        if self.wave.crest_x is not None:
+            return float(self.wave.crest_x)
+        if self.structure is None:
+            return self.tail
+        return self.structure_x - self.tail
+
+    def with_changes(self, **changes) -> "Scene":
+        return replace(self, **changes)

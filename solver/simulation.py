@@ -1,0 +1,152 @@
+"""The time loop: advances an ISPH state, records probes, checks health, stops on blow-up.
+
+``simulate(scene, duration)`` is the solver's one entry point. It writes no files; the
+returned ``Result`` holds every record and the settings it ran with.
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .particles import LEE_FACE, SEAWARD_FACE, build_particles
+from .probes import face_force, lattice_sums, surface_height
+from .scene import Curtain, Scene, VerticalWall
+from .step import BlowUp, ISPHState
+
+__version__ = "0.1.0"
+MAX_SPEED = 10.0        # in sqrt(g d): faster particles mean a blow-up
+MIN_DT = 1e-6           # in tau = sqrt(d/g): a smaller step means the run has collapsed
+
+
+class SimulationError(RuntimeError):
+    """A run stopped because it became unphysical. ``reason`` says why, ``time`` when."""
+
+    def __init__(self, reason: str, time: float, steps: int):
+        super().__init__(f"simulation stopped at t = {time:.4f} s (step {steps}): {reason}")
+        self.reason, self.time, self.steps = reason, time, steps
+
+
+@dataclass
+class Result:
+    """Records of one run. Units: s, m (elevations above still water), N/m, J/m."""
+
+    time: np.ndarray
+    gauge_x: np.ndarray
+    eta: np.ndarray            # [gauge, time], m above still water
+    force: np.ndarray          # [time], N/m, horizontal, positive in the wave's direction
+    runup: np.ndarray          # [time], m above still water on the structure's seaward face
+    energy: np.ndarray         # [time], J/m, kinetic + potential of the fluid (bed datum)
+    ppe_iterations: np.ndarray  # [time]
+    n_particles: int
+    n_fluid: int
+    n_steps: int
+    wall_seconds: float
+    fluid_mass: tuple          # (start, end), kg/m
+    settings: dict
+    snapshots: list = field(default_factory=list)
+
+    @property
+    def us_per_particle_step(self) -> float:
+        return 1e6 * self.wall_seconds / max(1, self.n_steps * self.n_particles)
+
+
+def _settings(scene: Scene, particles) -> dict:
+    s = {
+        "depth": scene.depth, "epsilon": scene.wave.epsilon if scene.wave is not None else 0.0, "crest_x": scene.crest_x,
+        "length": scene.flume_length, "l0": scene.spacing, "fidelity": scene.fidelity if scene.l0 is None else "custom",
+        "structure": type(scene.structure).__name__ if scene.structure is not None else "none",
+        "gauges": list(scene.gauges), "solver_version": __version__,
+        "numerics": asdict(scene.numerics),
+    }
+    if isinstance(scene.structure, Curtain):
+        s["curtain_x"] = scene.curtain_x
+        s["immersion"] = scene.structure.immersion
+        s["immersion_effective"] = 1.0 - scene.curtain_tip / scene.depth
+    return s
+
+
+def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) -> Result:
+    """Run ``scene`` for ``duration`` seconds.
+
+    ``progress(t, duration)`` is called about every 1% of simulated time. Particle
+    snapshots (x, y, u, v, p of the fluid) are taken at the first step at or after each of
+    ``snapshot_times``. Raises ``SimulationError`` on NaN, particles leaving the flume,
+    PPE divergence, clumping or a collapsing time step.
+    """
+    if not duration > 0.0:
+        raise ValueError(f"duration = {duration!r} is invalid: must be > 0 s")
+    num = scene.numerics
+    d, l0, g = scene.depth, scene.spacing, num.gravity
+    tau = np.sqrt(d / g)
+    particles = build_particles(scene)
+    state = ISPHState(particles, num, l0)
+    nf = particles.n_fluid
+    h = state.h
+    full_sum, half_sum = lattice_sums(l0, h, float(particles.m[particles.n_fluid]), num.rho0)
+    gauges = np.asarray(scene.gauges, float)
+    has_face = isinstance(scene.structure, (VerticalWall, Curtain))
+    face_line = (scene.structure_x - 0.5 * l0) if has_face else np.nan
+    x_lo, x_hi = -l0 * (num.dummy_layers + 2), scene.flume_length + l0 * (num.dummy_layers + 2)
+    pending_snaps = sorted(float(t) for t in snapshot_times)
+    records = {k: [] for k in ("time", "eta", "force", "runup", "energy", "ppe")}
+
+    def record(t, its):
+        x, y = state.x, state.y
+        records["time"].append(t)
+        records["eta"].append([surface_height(x, y, state.m, nf, xg, h, num.rho0, full_sum, 0.25 * l0) - d
+                               for xg in gauges])
+        records["force"].append(face_force(state.p, particles.face, nf, state.na, l0, SEAWARD_FACE, LEE_FACE)
+                                if has_face else np.nan)
+        records["runup"].append(surface_height(x, y, state.m, nf, face_line, h, num.rho0, half_sum, 0.25 * l0) - d
+                                if has_face else np.nan)
+        u2 = state.u[:nf] ** 2 + state.v[:nf] ** 2
+        records["energy"].append(float(np.sum(state.m[:nf] * (0.5 * u2 + g * y[:nf]))))
+        records["ppe"].append(its)
+        while pending_snaps and t >= pending_snaps[0] - 1e-12:
+            pending_snaps.pop(0)
+            snaps.append(dict(time=t, x=x[:nf].copy(), y=y[:nf].copy(), u=state.u[:nf].copy(),
+                              v=state.v[:nf].copy(), p=state.p[:nf].copy()))
+
+    snaps: list = []
+    t, steps = 0.0, 0
+    record(0.0, 0)
+    next_report = 0.0
+    start = _time.perf_counter()
+    try:
+        while t < duration * (1.0 - 1e-9):
+            dt = state.time_step()
+            if dt < MIN_DT * tau:
+                raise BlowUp(f"time step collapsed to {dt:.3e} s")
+            dt = min(dt, duration - t)
+            info = state.advance(dt)
+            t += dt
+            steps += 1
+            xf, yf = state.x[:nf], state.y[:nf]
+            speed = np.sqrt(np.max(state.u[:nf] ** 2 + state.v[:nf] ** 2))
+            if not (np.isfinite(speed) and np.all(np.isfinite(state.p))):
+                raise BlowUp("NaN or infinite velocity or pressure")
+            if speed > MAX_SPEED * np.sqrt(g * d):
+                raise BlowUp(f"particle speed {speed:.3g} m/s exceeds {MAX_SPEED:g} sqrt(g d)")
+            if xf.min() < x_lo or xf.max() > x_hi or yf.min() < -l0:
+                raise BlowUp("fluid particles left the flume through a wall")
+            record(t, info.ppe_iterations)
+            if progress is not None and t >= next_report:
+                progress(t, duration)
+                next_report = t + 0.01 * duration
+    except BlowUp as exc:
+        raise SimulationError(str(exc), t, steps) from exc
+    wall = _time.perf_counter() - start
+    if progress is not None:
+        progress(t, duration)
+
+    eta = np.asarray(records["eta"], float).reshape(len(records["time"]), gauges.size).T
+    return Result(
+        time=np.asarray(records["time"]), gauge_x=gauges, eta=eta,
+        force=np.asarray(records["force"]), runup=np.asarray(records["runup"]),
+        energy=np.asarray(records["energy"]), ppe_iterations=np.asarray(records["ppe"]),
+        n_particles=particles.size, n_fluid=nf, n_steps=steps, wall_seconds=wall,
+        fluid_mass=(float(particles.m[:nf].sum()), float(state.m[:nf].sum())),
+        settings=_settings(scene, particles), snapshots=snaps,
+    )

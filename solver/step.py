@@ -1,0 +1,152 @@
+"""One ISPH time step, Shao & Lo projection: predictor (3)-(5), density (12), PPE (10)/(16),
+corrector (6)-(8); and the time-step control (18)-(19)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kernel import kernel_w
+from .neighbours import build_neighbours
+from .operators import corrector, density, predictor, pressure_gradient, velocity_divergence, wall_pressure
+from .particles import DUMMY, FLUID, Particles
+from .pressure import assemble_ppe, solve_pcg
+from .scene import Numerics
+
+SKIN = 0.5      # neighbour radius = 2h + SKIN * l0; a step moves particles < 0.2 l0
+MAX_NEIGHBOURS = 160
+
+
+class BlowUp(RuntimeError):
+    """The run became unphysical; the message says why."""
+
+
+@dataclass
+class StepInfo:
+    ppe_iterations: int
+    ppe_residual: float
+    n_surface: int
+
+
+class SurfaceLayer:
+    """Pressure of a free-surface particle from its density: the hydrostatic pressure
+    rho0 g delta at the depth delta below a flat free surface where a half lattice has the
+    particle's summation density. With h = 2 l0 the density threshold (paper 4.2) flags
+    the top two layers; P = 0 there would misplace the free surface ~1.5 l0 too deep and
+    offset every pressure below it (the SPH Laplacian is inconsistent on truncated
+    kernels, so those layers must stay Dirichlet nodes)."""
+
+    def __init__(self, l0, h, mass, numerics):
+        depth = np.linspace(-2.0 * h, 2.0 * h, 161)
+        rows = (np.arange(int(np.ceil(4.0 * h / l0)) + 2) + 0.5) * l0
+        cols = np.arange(-int(np.ceil(2.0 * h / l0)) - 1, int(np.ceil(2.0 * h / l0)) + 2) * l0
+        dens = np.zeros_like(depth)
+        for ox in np.linspace(0.0, l0, 4, endpoint=False):
+            xx, yy = np.meshgrid(cols + ox, rows, indexing="ij")
+            r = np.hypot(xx[None], yy[None] - depth[:, None, None])
+            dens += mass * np.vectorize(kernel_w)(r, h).sum(axis=(1, 2)) / 4.0
+        self._rho = dens
+        self._depth = depth
+        self._rho0_g = numerics.rho0 * numerics.gravity
+
+    def pressure(self, rho):
+        return self._rho0_g * np.clip(np.interp(rho, self._rho, self._depth), 0.0, None)
+
+
+class ISPHState:
+    """Particle state plus the work arrays of a step. Fluid particles move; wall and dummy
+    particles stay where ``build_particles`` put them."""
+
+    def __init__(self, particles: Particles, numerics: Numerics, l0: float):
+        self.p_ = particles
+        self.num = numerics
+        self.l0 = l0
+        self.h = numerics.h_over_l0 * l0
+        n = particles.size
+        self.x, self.y = particles.x.copy(), particles.y.copy()
+        self.u, self.v = particles.u.copy(), particles.v.copy()
+        self.p = particles.p.copy()
+        self.m = particles.m
+        self.kind = particles.kind
+        self.side = particles.side
+        self.mirror = particles.mirror
+        self.nf = particles.n_fluid
+        self.na = particles.n_active
+        self.rho = np.full(n, numerics.rho0)
+        self.xs, self.ys = self.x.copy(), self.y.copy()
+        self.us, self.vs = self.u.copy(), self.v.copy()
+        self.div = np.zeros(self.na)
+        self.table = np.zeros((self.na, MAX_NEIGHBOURS), np.int64)
+        self.count = np.zeros(self.na, np.int64)
+        self.surface = np.zeros(self.na, bool)
+        self.dummies = np.flatnonzero(self.kind == DUMMY)
+        self.gx = np.zeros(self.nf)
+        self.gy = np.zeros(self.nf)
+        self.walls = np.arange(self.nf, self.na)
+        self.wall_out = np.zeros(particles.n_wall)
+        self.mirrored = self.kind == DUMMY if numerics.walls == "ppe" else self.kind != FLUID
+        self.surface_layer = SurfaceLayer(l0, self.h, float(self.m[self.nf]), numerics)
+
+    def time_step(self) -> float:
+        """dt = C min(l0 / Vmax, l0^2 / nu0), Eqs (18)-(19), Vmax floored at sqrt(g l0)."""
+        num = self.num
+        vmax = float(np.sqrt(np.max(self.u[: self.nf] ** 2 + self.v[: self.nf] ** 2)))
+        vmax = max(vmax, np.sqrt(num.gravity * self.l0))
+        dt = self.l0 / vmax
+        if num.viscosity > 0.0:
+            dt = min(dt, self.l0**2 / num.viscosity)
+        return num.courant * dt
+
+    def advance(self, dt: float) -> StepInfo:
+        num, h, nf, na = self.num, self.h, self.nf, self.na
+        paper_walls = num.walls == "ppe"
+        neumann = 0.0 if paper_walls else num.rho0 / dt
+        self.count, ok = build_neighbours(self.x, self.y, self.side, na, self.p_.curtain_x,
+                                          2.0 * h + SKIN * self.l0, self.table)
+        if not ok:
+            raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
+        predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, h,
+                  num.viscosity, num.rho0, num.gravity, dt, self.us, self.vs, self.xs, self.ys)
+        density(self.xs, self.ys, self.m, na, self.table, self.count, h, self.rho)
+        rho_a = self.rho[:na]
+        self.surface = rho_a < (1.0 - num.surface_threshold) * num.rho0
+        if not paper_walls:
+            self.surface[nf:] = True  # wall particles are boundary, not unknowns
+        interior = np.flatnonzero(~self.surface)
+        unknown = np.full(self.x.size, -1, np.int64)
+        unknown[interior] = np.arange(interior.size)
+
+        p = self.p
+        p[:na] = np.where(self.surface, 0.0, p[:na])
+        if num.surface_pressure == "hydrostatic":
+            fluid_surface = np.flatnonzero(self.surface[:nf])
+            p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
+        indptr, indices, data, bc = assemble_ppe(
+            self.xs, self.ys, self.us, self.vs, self.m, self.rho, self.mirrored, na, self.table, self.count, h,
+            unknown, interior.size, p, neumann)
+        m_i, rho_i = self.m[interior], rho_a[interior]
+        rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
+        if num.source == "mixed":
+            velocity_divergence(self.xs, self.ys, self.us, self.vs, self.m, self.rho, na,
+                                self.table, self.count, h, self.mirrored, self.div)
+            rhs -= m_i * self.div[interior] / dt
+        solution = np.ascontiguousarray(p[interior])
+        its, res = solve_pcg(indptr, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations)
+        if its > num.ppe_max_iterations or not np.isfinite(res):
+            raise BlowUp(f"pressure Poisson equation did not converge in {num.ppe_max_iterations} "
+                         f"iterations (relative residual {res:.2e})")
+        p[interior] = np.maximum(solution, 0.0)  # no tension in free-surface water
+        if paper_walls:
+            w = self.mirror[self.dummies]
+            p[self.dummies] = p[w]
+        pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, h,
+                          num.gradient == "corrected", num.rho0, self.mirrored, self.us, self.vs, neumann,
+                          self.gx, self.gy)
+        corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
+                  nf, dt, num.position_update == "centred")
+        if not paper_walls:
+            walls = self.walls
+            wall_pressure(self.xs, self.ys, p, self.kind, nf, walls, self.table, self.count, h,
+                          num.rho0 * num.gravity, self.wall_out)
+            p[walls] = self.wall_out
+        return StepInfo(its, res, int(self.surface[:nf].sum()))
