@@ -161,3 +161,38 @@ def wall_pressure(x, y, p, kind, n_fluid, walls, table, count, h, rho0_g, out):
             s += w * (p[b] + rho0_g * (y[b] - y[a]))
             ws += w
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
+
+
+@numba.njit(cache=True)
+def shift_particles(x, y, m, n_fluid, table, count, h, surface, coefficient, rho0):
+    """Particle shifting (Lind et al. 2012): r_a -= D grad C_a with C the kernel sum
+    sum_b (m_b/rho0) W_ab and D = coefficient * h^2, which moves particles from crowded to
+    sparse regions and keeps the distribution regular. Particles on or next to the free
+    surface, where grad C points out of the water, are left in place."""
+    dx_out = np.zeros(n_fluid)
+    dy_out = np.zeros(n_fluid)
+    diff = coefficient * h * h
+    for a in range(n_fluid):
+        if surface[a]:
+            continue
+        gx = 0.0
+        gy = 0.0
+        near_surface = False
+        for k in range(count[a]):
+            b = table[a, k]
+            if b < n_fluid and surface[b]:
+                near_surface = True
+                break
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            r = math.sqrt(dx * dx + dy * dy)
+            if r < 2.0 * h and r > 1e-12:
+                f = m[b] / rho0 * kernel_dwdr(r, h) / r
+                gx += f * dx
+                gy += f * dy
+        if not near_surface:
+            dx_out[a] = -diff * gx
+            dy_out[a] = -diff * gy
+    for a in range(n_fluid):
+        x[a] += dx_out[a]
+        y[a] += dy_out[a]

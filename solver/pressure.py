@@ -38,8 +38,13 @@ def assemble_ppe(x, y, us, vs, m, rho, mirrored, n_active, table, count, h, unkn
             continue
         c = 1
         for k in range(count[a]):
-            if unknown[table[a, k]] >= 0:
-                c += 1
+            b = table[a, k]
+            if unknown[b] >= 0:
+                dx = x[a] - x[b]
+                dy = y[a] - y[b]
+                r2 = dx * dx + dy * dy
+                if 1e-24 < r2 < 4.0 * h * h:
+                    c += 1
         indptr[i + 1] = c
     for i in range(n_unknown):
         indptr[i + 1] += indptr[i]
@@ -58,12 +63,12 @@ def assemble_ppe(x, y, us, vs, m, rho, mirrored, n_active, table, count, h, unkn
             b = table[a, k]
             dx = x[a] - x[b]
             dy = y[a] - y[b]
-            r = math.sqrt(dx * dx + dy * dy)
-            if r >= 2.0 * h or r < 1e-12:
-                coef = 0.0
-            else:
-                rs = rho[a] + rho[b]
-                coef = -8.0 * m[a] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
+            r2 = dx * dx + dy * dy
+            if not 1e-24 < r2 < 4.0 * h * h:
+                continue
+            r = math.sqrt(r2)
+            rs = rho[a] + rho[b]
+            coef = -8.0 * m[a] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
             if mirrored[b]:
                 bc[i] -= coef * neumann * (us[a] * dx + vs[a] * dy)
                 continue

@@ -61,7 +61,10 @@ class Curtain:
 
 @dataclass(frozen=True)
 class Numerics:
-    """Settings of the ISPH scheme. Defaults are the paper's choices where it makes one.
+    """Settings of the ISPH scheme. ``Numerics.paper()`` is the paper's scheme as printed;
+    the defaults keep its method (projection, kernel, Laplacian (16), CG on an SPD PPE,
+    wall and dummy particles) but depart where still water and a travelling wave showed
+    it failing, each departure a setting:
 
     courant       factor C of the time-step limits dt <= C l0/Vmax (Eq. 18) and
                   dt <= C l0^2/nu (Eq. 19); Vmax is floored at sqrt(g l0), which bounds dt
@@ -69,32 +72,55 @@ class Numerics:
     h_over_l0     smoothing length h / l0 (paper: 2)
     viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2)
     surface_threshold  a particle whose density is below (1 - threshold) rho0 is a
-                  free-surface particle with P = 0 (paper section 4.2: 0.01)
+                  free-surface (Dirichlet) particle (paper 4.2: 0.01). Default 0.005: with
+                  h = 2 l0 the third layer is 0.8% light and its truncated Laplacian
+                  otherwise pulls the pressure below it down by ~10%
+    surface_pressure  "zero" (paper) or "hydrostatic": rho0 g times the particle's depth
+                  below a flat surface of the same density; P = 0 on the two flagged
+                  layers would put the surface ~1.5 l0 too deep
     source        PPE source: "density" is the paper's density invariance (Eq. 10);
-                  "mixed" adds the velocity divergence and keeps a fraction
+                  "mixed" adds the velocity divergence to a fraction
                   ``density_relaxation`` of the density term (Asai et al. 2012)
+    walls         "ppe" (paper 4.1: wall particles are PPE unknowns, dummies take their
+                  pressure) or "mirror": walls and dummies carry the fluid particle's own
+                  pressure continued by the projection's Neumann condition
+                  dP/dn = rho0 u*.n/dt; still water then keeps its hydrostatic balance
+    gradient      "symmetric" (paper Eq. 14) or "corrected" (renormalised difference
+                  form, exact for linear pressure at the free surface)
+    position_update  "centred" (paper Eq. 8) or "projected": r* + dt (u(t+1) - u*), the
+                  displacement the PPE's density target assumes
     ppe_tolerance relative residual |r|/|b| at which the preconditioned CG stops
     ppe_max_iterations  the solve fails (a blow-up) past this many iterations
-    shifting      particle-shifting coefficient (Lind et al. 2012), 0 = off (paper)
+    shifting      particle-shifting coefficient A of D = A h^2 (Lind et al. 2012), 0 = off
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
     """
 
     courant: float = 0.1
     h_over_l0: float = 2.0
     viscosity: float = 1.0e-6
-    surface_threshold: float = 0.01
-    source: str = "density"
+    surface_threshold: float = 0.005
+    source: str = "mixed"
     density_relaxation: float = 1.0
     ppe_tolerance: float = 1.0e-6
     ppe_max_iterations: int = 2000
     walls: str = "mirror"
     surface_pressure: str = "hydrostatic"
     gradient: str = "corrected"
-    position_update: str = "centred"
-    shifting: float = 0.0
+    position_update: str = "projected"
+    shifting: float = 0.2
     dummy_layers: int = 3
     gravity: float = 9.81
     rho0: float = 1000.0
+
+    @classmethod
+    def paper(cls, **changes) -> "Numerics":
+        """The paper's scheme as printed: density-invariance source (10), symmetric
+        gradient (14), wall particles in the PPE with dummies at the wall's pressure
+        (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), no shifting."""
+        base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
+                    surface_pressure="zero", surface_threshold=0.01, position_update="centred", shifting=0.0)
+        base.update(changes)
+        return cls(**base)
 
     def __post_init__(self):
         if not 0.0 < self.courant:

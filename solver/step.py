@@ -8,13 +8,14 @@ import numpy as np
 
 from .kernel import kernel_w
 from .neighbours import build_neighbours
-from .operators import corrector, density, predictor, pressure_gradient, velocity_divergence, wall_pressure
+from .operators import corrector, density, predictor, pressure_gradient, shift_particles, velocity_divergence, wall_pressure
 from .particles import DUMMY, FLUID, Particles
 from .pressure import assemble_ppe, solve_pcg
 from .scene import Numerics
 
 SKIN = 0.5      # neighbour radius = 2h + SKIN * l0; a step moves particles < 0.2 l0
 MAX_NEIGHBOURS = 160
+RESORT_EVERY = 20  # steps between cell-order sorts of the fluid particles
 
 
 class BlowUp(RuntimeError):
@@ -66,7 +67,8 @@ class ISPHState:
         self.x, self.y = particles.x.copy(), particles.y.copy()
         self.u, self.v = particles.u.copy(), particles.v.copy()
         self.p = particles.p.copy()
-        self.m = particles.m
+        self.m = particles.m.copy()
+        self.steps = 0
         self.kind = particles.kind
         self.side = particles.side
         self.mirror = particles.mirror
@@ -97,8 +99,20 @@ class ISPHState:
             dt = min(dt, self.l0**2 / num.viscosity)
         return num.courant * dt
 
+    def sort_fluid(self):
+        """Reorder the fluid particles cell by cell, so neighbours sit close in memory."""
+        nf = self.nf
+        cell = 2.0 * self.h + SKIN * self.l0
+        key = np.floor((self.x[:nf] - self.x[:nf].min()) / cell) * 1e6 + np.floor(self.y[:nf] / cell)
+        order = np.argsort(key, kind="stable")
+        for arr in (self.x, self.y, self.u, self.v, self.p, self.m, self.rho):
+            arr[:nf] = arr[:nf][order]
+
     def advance(self, dt: float) -> StepInfo:
         num, h, nf, na = self.num, self.h, self.nf, self.na
+        if self.steps % RESORT_EVERY == 0:
+            self.sort_fluid()
+        self.steps += 1
         paper_walls = num.walls == "ppe"
         neumann = 0.0 if paper_walls else num.rho0 / dt
         self.count, ok = build_neighbours(self.x, self.y, self.side, na, self.p_.curtain_x,
@@ -144,6 +158,9 @@ class ISPHState:
                           self.gx, self.gy)
         corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
                   nf, dt, num.position_update == "centred")
+        if num.shifting > 0.0:
+            shift_particles(self.x, self.y, self.m, nf, self.table, self.count, h, self.surface, num.shifting,
+                            num.rho0)
         if not paper_walls:
             walls = self.walls
             wall_pressure(self.xs, self.ys, p, self.kind, nf, walls, self.table, self.count, h,

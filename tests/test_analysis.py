@@ -1,0 +1,92 @@
+"""Analysis functions on synthetic records with known answers."""
+import numpy as np
+import pytest
+
+from workbench.analysis import (RecordTooShort, celerity, coefficients, crest, force_peaks,
+                                long_wave_speed, wall_metrics)
+
+D = 0.2
+G = 9.81
+
+
+def pulse(t, x, x0, h, c, t0=0.0):
+    """sech^2 solitary pulse of height h, speed c (c<0: travelling left)."""
+    k = np.sqrt(0.75 * h / D**3)
+    return h / np.cosh(k * (x - x0 - c * (t - t0))) ** 2
+
+
+def test_crest_refines_between_samples():
+    t = np.linspace(0, 10, 101)
+    eta = 0.05 / np.cosh(2.0 * (t - 4.333)) ** 2
+    tc, hc = crest(t, eta)
+    assert tc == pytest.approx(4.333, abs=2e-3)
+    assert hc == pytest.approx(0.05, rel=2e-3)
+
+
+def test_celerity_from_two_gauges():
+    t = np.linspace(0, 12, 2401)
+    c = 1.55
+    a = pulse(t, 1.0, 0.0, 0.06, c)
+    b = pulse(t, 5.0, 0.0, 0.06, c)
+    assert celerity(t, a, b, 1.0, 5.0) == pytest.approx(c, rel=1e-3)
+
+
+def test_coefficients_separate_incident_reflected_and_transmitted():
+    t = np.linspace(0, 14, 5601)
+    hi, hr, ht = 0.06, 0.03, 0.04
+    xs, xl, xc = 2.8, 6.0, 4.0
+    ci = long_wave_speed(D, hi)
+    t_hit = (xc - 1.0) / ci                       # incident crest starts at x = 1 m
+    sea = pulse(t, xs, 1.0, hi, ci) + pulse(t, xs, xc, hr, -long_wave_speed(D, hr), t_hit)
+    lee = pulse(t, xl, xc, ht, long_wave_speed(D, ht), t_hit)
+    k = coefficients(t, sea, lee, xs, xl, xc, D)
+    assert k.H_i == pytest.approx(hi, rel=1e-3)
+    assert k.Kt == pytest.approx(ht / hi, abs=0.01)
+    assert k.Kr == pytest.approx(hr / hi, abs=0.01)
+    assert k.Kt**2 + k.Kr**2 + k.Kd**2 == pytest.approx(1.0, abs=1e-12)
+    # energy of a sech^2 pulse at a gauge ~ c h^2 / (k c) ~ h^1.5: the energy coefficients differ
+    assert k.Kt_energy == pytest.approx((ht / hi) ** 0.75, abs=0.03)
+
+
+def test_no_structure_transmits_everything():
+    t = np.linspace(0, 14, 5601)
+    c = long_wave_speed(D, 0.06)
+    sea = pulse(t, 2.8, 1.0, 0.06, c)
+    lee = pulse(t, 6.0, 1.0, 0.06, c)
+    k = coefficients(t, sea, lee, 2.8, 6.0, 4.0, D)
+    assert k.Kt == pytest.approx(1.0, abs=1e-3)
+    assert k.Kr < 0.01
+
+
+def test_short_record_is_an_error():
+    t = np.linspace(0, 3, 301)
+    c = long_wave_speed(D, 0.06)
+    with pytest.raises(RecordTooShort, match="run longer"):
+        coefficients(t, pulse(t, 2.8, 1.0, 0.06, c), pulse(t, 6.0, 1.0, 0.06, c), 2.8, 6.0, 4.0, D)
+
+
+def test_wall_attachment_maximum_detachment_order():
+    t = np.linspace(0, 4, 801)
+    # the crest approaches the wall (x = 0), stands there, leaves
+    xs = -np.array([3.0, 2.0, 1.0, 0.5, 0.25]) * D
+    crest_x = np.clip(-1.5 * np.abs(t - 2.0) + 0.6, None, 0.0)  # at the wall for |t-2| < 0.4
+    amp = 0.06 + 0.06 * np.exp(-((t - 2.0) / 0.3) ** 2)
+    width = 0.4
+    near = amp * np.exp(-((xs[:, None] - crest_x) / width) ** 2)
+    runup = amp * np.exp(-((0.0 - crest_x) / width) ** 2)
+    m = wall_metrics(t, runup, near)
+    assert m.t_attach < m.t_runup_max < m.t_detach
+    assert m.t_attach == pytest.approx(1.6, abs=0.02)
+    assert m.t_detach == pytest.approx(2.4, abs=0.02)
+    assert m.runup_max == pytest.approx(0.12, rel=1e-3)
+    assert m.residence_time == pytest.approx(0.8, abs=0.04)
+
+
+def test_force_single_and_double_peaks():
+    t = np.linspace(0, 2, 2001)
+    single = np.exp(-((t - 1) / 0.1) ** 2)
+    double = np.exp(-((t - 0.8) / 0.08) ** 2) + 0.9 * np.exp(-((t - 1.2) / 0.08) ** 2)
+    assert len(force_peaks(t, single)) == 1
+    peaks = force_peaks(t, double)
+    assert len(peaks) == 2
+    assert peaks[0][0] == pytest.approx(0.8, abs=0.01) and peaks[1][0] == pytest.approx(1.2, abs=0.01)

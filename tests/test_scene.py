@@ -1,0 +1,77 @@
+"""Scene validation: bad input names the field, the value and the valid range."""
+import pytest
+
+import solver
+from solver.particles import DUMMY, FLUID, WALL, build_particles
+
+
+def scene(**kw):
+    base = dict(depth=0.2, wave=solver.SolitaryWave(0.3), fidelity="draft")
+    base.update(kw)
+    return solver.Scene(**base)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(wave=solver.SolitaryWave(0.3)), None),
+    (dict(l0=0.05), "l0"),
+    (dict(depth=-1.0), "depth"),
+    (dict(fidelity="coarse"), "fidelity"),
+    (dict(gauges=(-1.0,)), "gauges[0]"),
+    (dict(length=10.0, wave=solver.SolitaryWave(0.3, crest_x=12.0)), "wave.crest_x"),
+    (dict(structure=solver.Curtain(x=50.0, immersion=0.5), length=10.0), "structure.x"),
+])
+def test_invalid_values_name_their_field(kwargs, field):
+    if field is None:
+        scene(**kwargs)
+        return
+    with pytest.raises(ValueError, match=field.replace("[", r"\[").replace("]", r"\]")):
+        scene(**kwargs)
+
+
+def test_wave_and_curtain_ranges():
+    with pytest.raises(ValueError, match=r"wave.epsilon = 0.8.*\(0, 0.78\]"):
+        solver.SolitaryWave(0.8)
+    with pytest.raises(ValueError, match=r"structure.immersion = 1.0"):
+        solver.Curtain(x=4.0, immersion=1.0)
+    with pytest.raises(ValueError, match="numerics.courant"):
+        solver.Numerics(courant=-1.0)
+
+
+def test_fidelity_presets_and_override():
+    assert scene(fidelity="draft").spacing == pytest.approx(0.02)
+    assert scene(fidelity="paper").spacing == pytest.approx(0.01)
+    assert scene(fidelity="fine").spacing == pytest.approx(0.005)
+    assert scene(l0=0.0125).spacing == pytest.approx(0.0125)
+
+
+def test_crest_follows_the_papers_rule():
+    s = scene(structure=solver.VerticalWall())
+    wave = solver.exact_solitary_wave(0.3)
+    gap = (s.structure_x - s.crest_x) / s.depth
+    assert wave.surface([gap])[0] < 1.2e-5
+
+
+def test_scene_builds_only_what_it_needs():
+    flume = build_particles(scene(length=4.0, wave=solver.SolitaryWave(0.3, crest_x=2.0)))
+    assert (flume.side != 0).sum() == 0                      # no curtain particles
+    curtain = build_particles(scene(length=4.0, wave=solver.SolitaryWave(0.3, crest_x=1.5),
+                                    structure=solver.Curtain(x=3.0, immersion=0.5)))
+    assert (curtain.side != 0).sum() > 0
+    assert curtain.n_fluid < flume.n_fluid                  # the curtain displaces water
+    for p in (flume, curtain):
+        assert set(p.kind[: p.n_fluid]) == {FLUID}
+        assert set(p.kind[p.n_fluid: p.n_active]) == {WALL}
+        assert set(p.kind[p.n_active:]) == {DUMMY}
+        assert (p.mirror[p.n_active:] >= p.n_fluid).all() and (p.mirror[p.n_active:] < p.n_active).all()
+
+
+def test_initial_particles_carry_the_wave():
+    s = scene(length=6.0, wave=solver.SolitaryWave(0.3, crest_x=3.0))
+    p = build_particles(s)
+    fluid = slice(0, p.n_fluid)
+    under = abs(p.x[fluid] - 3.01) < 0.011
+    top = p.y[fluid][under].max()
+    dy = top / (under.sum() - 0.5)
+    assert top + 0.5 * dy == pytest.approx(0.2 * 1.3, rel=2e-3)      # column follows the surface
+    assert p.u[fluid][under].max() == pytest.approx(0.3045 * (9.81 * 0.2) ** 0.5, rel=0.02)
+    assert abs(p.u[fluid][p.x[fluid] < 0.5]).max() < 1e-3 * (9.81 * 0.2) ** 0.5

@@ -1,0 +1,233 @@
+"""Breakwater and wall metrics from recorded series: pure functions, no solver calls.
+
+Inputs are SI (s, m, N/m); so are the outputs unless a name says otherwise. A record
+that is too short to hold the wave a function looks for raises ``RecordTooShort``.
+
+Paper quantities: Kt = H_t/H_i, Kr = H_r/H_i, Kd = sqrt(1 - Kt^2 - Kr^2) (Eq. 20);
+run-up eta_0 at t_0, attachment (t_a, eta_a) and detachment (t_d, eta_d) after Cooker
+et al. (1997), residence time t_r = t_d - t_a (section 6).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.signal import find_peaks
+
+GRAVITY = 9.81
+
+
+class RecordTooShort(ValueError):
+    """The record ends before the wave the analysis looks for has passed."""
+
+
+def crest(time, eta, window=None, interior=False) -> tuple[float, float]:
+    """(time, elevation) of the highest crest in ``window`` = (t_start, t_end), refined by
+    a parabola through the three highest samples. With ``interior`` only a local maximum
+    inside the window counts (a tail falling from the window's start is no crest); none
+    gives (nan, 0)."""
+    time = np.asarray(time, float)
+    eta = np.asarray(eta, float)
+    sel = np.ones(time.size, bool) if window is None else (time >= window[0]) & (time <= window[1])
+    idx = np.flatnonzero(sel & np.isfinite(eta))
+    if idx.size == 0:
+        raise RecordTooShort(f"no samples in the window {window} s")
+    if interior:
+        peaks, _ = find_peaks(eta[idx])
+        if peaks.size == 0:
+            return float("nan"), 0.0
+        i = idx[peaks[np.argmax(eta[idx][peaks])]]
+    else:
+        i = idx[np.argmax(eta[idx])]
+    if i in (idx[0], idx[-1]) or i == 0 or i == time.size - 1:
+        return float(time[i]), float(eta[i])
+    t3, e3 = time[i - 1:i + 2], eta[i - 1:i + 2]
+    a, b, c = np.polyfit(t3 - t3[1], e3, 2)
+    if a >= 0.0:
+        return float(time[i]), float(eta[i])
+    tp = -b / (2.0 * a)
+    return float(t3[1] + tp), float(c - b * b / (4.0 * a))
+
+
+def _require(time, t_needed: float, what: str):
+    if np.asarray(time)[-1] < t_needed:
+        raise RecordTooShort(f"the record ends at t = {np.asarray(time)[-1]:.3f} s, before the {what} "
+                             f"(expected by t = {t_needed:.3f} s): run longer")
+
+
+def long_wave_speed(depth: float, height: float) -> float:
+    """sqrt(g (d + H)), the paper's reference celerity (Fig. 5)."""
+    return float(np.sqrt(GRAVITY * (depth + height)))
+
+
+def celerity(time, eta_a, eta_b, x_a: float, x_b: float, window_a=None, window_b=None) -> float:
+    """Celerity (m/s) of a crest from its arrival times at two gauges x_a < x_b."""
+    ta, _ = crest(time, eta_a, window_a)
+    tb, _ = crest(time, eta_b, window_b)
+    if tb <= ta:
+        raise RecordTooShort(f"the crest reaches x = {x_b} m before x = {x_a} m: gauges or windows are wrong")
+    return float((x_b - x_a) / (tb - ta))
+
+
+def passage_split(x_gauge: float, x_structure: float, t_incident: float, speed: float) -> float:
+    """Time between the incident crest's and the reflected crest's passages at a seaward
+    gauge: half the round trip to the structure after the incident crest."""
+    return t_incident + (x_structure - x_gauge) / speed
+
+
+@dataclass(frozen=True)
+class Coefficients:
+    """Height-based (paper Eq. 20) and energy-based transmission, reflection and
+    dissipation coefficients, with the wave heights (m) they come from."""
+
+    H_i: float
+    H_r: float
+    H_t: float
+    Kt: float
+    Kr: float
+    Kd: float
+    Kt_energy: float
+    Kr_energy: float
+    Kd_energy: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _energy(time, eta, window, depth, height) -> float:
+    """Long-wave energy passing a gauge: rho g c int eta^2 dt per rho g (m^3/s * s)."""
+    sel = (time >= window[0]) & (time <= window[1])
+    e = np.where(np.isfinite(eta[sel]), eta[sel], 0.0)
+    return float(long_wave_speed(depth, height) * np.trapezoid(e * e, time[sel]))
+
+
+def coefficients(time, eta_seaward, eta_lee, x_seaward: float, x_lee: float, x_structure: float,
+                 depth: float) -> Coefficients:
+    """Kt, Kr, Kd from a seaward and a lee gauge (paper section 7.1, Eq. 20).
+
+    The incident crest is the first at the seaward gauge; the reflected one is the highest
+    after the split time (half the round trip to the structure later); the transmitted one
+    the highest at the lee gauge. Energy coefficients compare the long-wave energy fluxes
+    c int eta^2 dt of the same separated passages.
+    """
+    time = np.asarray(time, float)
+    eta_s = np.asarray(eta_seaward, float)
+    eta_l = np.asarray(eta_lee, float)
+    t_i, h_i = crest(time, eta_s)
+    c_i = long_wave_speed(depth, h_i)
+    t_split = passage_split(x_seaward, x_structure, t_i, c_i)
+    t_reflect = passage_split(x_seaward, x_structure, t_split, c_i)
+    _require(time, t_reflect + 0.5 * (t_reflect - t_i), "reflected wave's passage at the seaward gauge")
+    t_r, h_r = crest(time, eta_s, (t_split, time[-1]), interior=True)
+    h_r = max(h_r, 0.0)
+    t_r = t_r if np.isfinite(t_r) else t_reflect
+    t_lee_expected = t_i + (x_lee - x_seaward) / c_i
+    _require(time, t_lee_expected + 0.5 * (t_reflect - t_i), "transmitted wave's passage at the lee gauge")
+    lee_start = t_i + (x_structure - x_seaward) / c_i
+    t_t, h_t = crest(time, eta_l, (lee_start, time[-1]), interior=True)
+    h_t = max(h_t, 0.0)
+    t_t = t_t if np.isfinite(t_t) else t_lee_expected
+    kt, kr = h_t / h_i, h_r / h_i
+    kd = float(np.sqrt(max(0.0, 1.0 - kt * kt - kr * kr)))
+    half = t_split - t_i
+    e_i = _energy(time, eta_s, (t_i - half, t_split), depth, h_i)
+    e_r = _energy(time, eta_s, (t_split, t_r + half), depth, h_r)
+    e_t = _energy(time, eta_l, (lee_start, t_t + half), depth, h_t)
+    kte, kre = np.sqrt(e_t / e_i), np.sqrt(e_r / e_i)
+    kde = float(np.sqrt(max(0.0, 1.0 - kte**2 - kre**2)))
+    return Coefficients(H_i=h_i, H_r=h_r, H_t=h_t, Kt=kt, Kr=kr, Kd=kd,
+                        Kt_energy=float(kte), Kr_energy=float(kre), Kd_energy=kde)
+
+
+@dataclass(frozen=True)
+class WallMetrics:
+    """Vertical-wall metrics (paper section 6), elevations in m above still water, times s."""
+
+    runup_max: float
+    t_runup_max: float
+    eta_attach: float
+    t_attach: float
+    eta_detach: float
+    t_detach: float
+    residence_time: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def wall_metrics(time, runup, eta_near) -> WallMetrics:
+    """Run-up and crest attachment/detachment at a wall.
+
+    ``eta_near[gauge, time]`` holds the surface on a line of gauges seaward of the wall.
+    The crest (the highest point of the surface) is attached to the wall while the run-up
+    is at least every gauge's elevation: attachment is the first such moment after the
+    wave arrives, detachment the last (Cooker et al. 1997).
+    """
+    time = np.asarray(time, float)
+    runup = np.asarray(runup, float)
+    near = np.atleast_2d(np.asarray(eta_near, float))
+    t0, r0 = crest(time, runup)
+    if not np.isfinite(r0) or r0 <= 0.0:
+        raise RecordTooShort("no run-up on the wall in this record")
+    attached = np.isfinite(runup) & (runup >= np.nanmax(near, axis=0)) & (runup > 0.2 * r0)
+    i0 = int(np.argmin(np.abs(time - t0)))
+    if not attached[i0]:
+        attached[i0] = True
+    lo = i0
+    while lo > 0 and attached[lo - 1]:
+        lo -= 1
+    hi = i0
+    while hi < time.size - 1 and attached[hi + 1]:
+        hi += 1
+    if hi == time.size - 1:
+        raise RecordTooShort("the crest is still at the wall when the record ends: run longer")
+    return WallMetrics(runup_max=r0, t_runup_max=t0, eta_attach=float(runup[lo]), t_attach=float(time[lo]),
+                       eta_detach=float(runup[hi]), t_detach=float(time[hi]),
+                       residence_time=float(time[hi] - time[lo]))
+
+
+def force_peaks(time, force, prominence: float = 0.05) -> list[tuple[float, float]]:
+    """Maxima (time s, force N/m) of a force record, each standing out by at least
+    ``prominence`` times the record's maximum (the paper's single/double peaks, Figs 3, 7, 8)."""
+    time = np.asarray(time, float)
+    f = np.nan_to_num(np.asarray(force, float))
+    if f.size < 3 or f.max() <= 0.0:
+        raise RecordTooShort("the force record holds no positive load")
+    idx, _ = find_peaks(np.concatenate([[-np.inf], f, [-np.inf]]), prominence=prominence * f.max())
+    return [(float(time[i - 1]), float(f[i - 1])) for i in idx]
+
+
+def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, structure_x: float | None) -> dict:
+    """The scalar metrics of one case, by scene kind, from its records (see
+    ``study.default_gauges`` for the gauge layouts they expect)."""
+    time = np.asarray(time, float)
+    gx = np.asarray(gauge_x, float)
+    eta = np.asarray(eta, float)
+    out: dict = {}
+    if kind == "flume":
+        t0, h0 = crest(time, eta[0])
+        t1, h1 = crest(time, eta[-1])
+        _require(time, t1 + 0.1, "crest's passage at the last gauge")
+        inner = slice(1, -1) if gx.size >= 4 else slice(0, None)
+        first, last = np.arange(gx.size)[inner][[0, -1]]
+        out["celerity"] = celerity(time, eta[first], eta[last], gx[first], gx[last])
+        out["amplitude_ratio"] = h1 / h0
+        return out
+    peaks = force_peaks(time, force)
+    i = int(np.nanargmax(force))
+    out["force_max"] = float(force[i])
+    out["t_force_max"] = float(time[i])
+    out["force_peaks"] = len(peaks)
+    if kind == "wall":
+        out.update(wall_metrics(time, runup, eta[1:]).as_dict())
+        window = (time[0], out["t_runup_max"])
+        out["celerity"] = celerity(time, eta[0], eta[1], gx[0], gx[1], window, window)
+        return out
+    # curtain: gauges are [incident pair..., seaward, lee, lee pair...]
+    t_r, r0 = crest(time, runup)
+    out["runup_max"], out["t_runup_max"] = r0, t_r
+    out.update(coefficients(time, eta[1], eta[2], gx[1], gx[2], structure_x, depth).as_dict())
+    t_in = out["t_runup_max"]
+    out["celerity"] = celerity(time, eta[0], eta[1], gx[0], gx[1], (time[0], t_in), (time[0], t_in))
+    out["celerity_transmitted"] = celerity(time, eta[2], eta[3], gx[2], gx[3], (t_in, time[-1]), (t_in, time[-1]))
+    return out

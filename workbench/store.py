@@ -1,0 +1,225 @@
+"""Workspace layout, atomic writes, provenance and the CF-style netCDF results.
+
+    <workspace>/<study>/cases/<case_id>/statepoint.json   what the case is
+                                        record.json       how it ran (Sacred-like)
+                                        result.nc         what it gave (CF-1.10)
+    <workspace>/<study>/summary.nc                         metrics on the grid
+    <workspace>/<study>/.lock                              held while a run is on
+
+A case is done when its result.nc opens; failed when its record says so and no result
+exists; otherwise pending. Every file is written to a temporary file in the same folder
+and renamed, so no half-written file ever exists.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import fcntl
+import json
+import os
+import platform
+import socket
+import subprocess
+import tempfile
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+import solver
+
+DEPENDENCIES = ("numpy", "scipy", "numba", "xarray", "netCDF4", "pandas", "matplotlib", "joblib")
+METRIC_ATTRS = {
+    "Kt": ("1", "transmission coefficient H_t/H_i (paper Eq. 20)"),
+    "Kr": ("1", "reflection coefficient H_r/H_i"),
+    "Kd": ("1", "dissipation coefficient sqrt(1 - Kt^2 - Kr^2)"),
+    "Kt_energy": ("1", "transmission coefficient from long-wave energy flux"),
+    "Kr_energy": ("1", "reflection coefficient from long-wave energy flux"),
+    "Kd_energy": ("1", "dissipation coefficient from long-wave energy flux"),
+    "H_i": ("m", "incident wave height"),
+    "H_r": ("m", "reflected wave height"),
+    "H_t": ("m", "transmitted wave height"),
+    "runup_max": ("m", "maximum run-up on the structure's seaward face"),
+    "t_runup_max": ("s", "time of maximum run-up"),
+    "eta_attach": ("m", "surface elevation at the wall when the crest attaches"),
+    "t_attach": ("s", "time the crest attaches to the wall"),
+    "eta_detach": ("m", "surface elevation at the wall when the crest detaches"),
+    "t_detach": ("s", "time the crest detaches from the wall"),
+    "residence_time": ("s", "wall residence time t_detach - t_attach"),
+    "force_max": ("N m-1", "maximum horizontal force per unit width on the structure"),
+    "t_force_max": ("s", "time of the maximum force"),
+    "force_peaks": ("1", "number of force maxima standing out by 5% of the maximum"),
+    "celerity": ("m s-1", "celerity of the incident crest between gauges"),
+    "celerity_transmitted": ("m s-1", "celerity of the transmitted crest"),
+    "amplitude_ratio": ("1", "crest height at the last gauge over the first"),
+}
+
+
+def workspace_root(path: str | None = None) -> Path:
+    return Path(path or os.environ.get("WORKBENCH_WORKSPACE") or "workspace").resolve()
+
+
+def case_dir(root: Path, study: str, case_id: str) -> Path:
+    return root / study / "cases" / case_id
+
+
+def _atomic_write(path: Path, write):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_json(path: Path, data: dict):
+    def w(tmp):
+        with open(tmp, "w") as fh:
+            json.dump(data, fh, indent=2, sort_keys=True, default=str)
+    _atomic_write(path, w)
+
+
+def read_json(path: Path) -> dict | None:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def git_state() -> dict:
+    """Commit and dirty flag of the code that runs, when it lives in a git checkout."""
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True,
+                                timeout=10).stdout.strip()
+        dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                                    capture_output=True, text=True, timeout=10).stdout.strip())
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": "unknown", "dirty": None}
+    return {"commit": commit or "unknown", "dirty": dirty if commit else None}
+
+
+def provenance() -> dict:
+    deps = {}
+    for name in DEPENDENCIES:
+        try:
+            deps[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            deps[name] = "missing"
+    return {"solver_version": solver.__version__, "git": git_state(), "python": platform.python_version(),
+            "host": socket.gethostname(), "platform": platform.platform(), "dependencies": deps}
+
+
+def now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def case_status(root: Path, study: str, cid: str) -> str:
+    d = case_dir(root, study, cid)
+    if (d / "result.nc").is_file():
+        return "done"
+    rec = read_json(d / "record.json")
+    if rec and rec.get("status") == "failed":
+        return "failed"
+    return "pending"
+
+
+def result_dataset(case, result, metrics: dict, record: dict) -> xr.Dataset:
+    """The CF-1.10 dataset of one finished case."""
+    v = case.values
+    gauges = np.asarray(result.gauge_x, float)
+    ds = xr.Dataset(
+        data_vars={
+            "eta": (("gauge", "time"), result.eta,
+                    {"units": "m", "long_name": "free-surface elevation above still water",
+                     "standard_name": "sea_surface_height_above_mean_sea_level"}),
+            "force": (("time",), result.force,
+                      {"units": "N m-1", "long_name": "horizontal pressure force per unit width on the structure "
+                                                      "(seaward face minus lee face)"}),
+            "runup": (("time",), result.runup,
+                      {"units": "m", "long_name": "waterline elevation above still water on the structure's seaward face"}),
+            "energy": (("time",), result.energy,
+                       {"units": "J m-1", "long_name": "kinetic plus potential energy of the fluid per unit width"}),
+            "ppe_iterations": (("time",), result.ppe_iterations.astype(np.int32),
+                               {"units": "1", "long_name": "preconditioned CG iterations of the step"}),
+        },
+        coords={
+            "time": ("time", result.time, {"units": "s", "long_name": "time since the start", "standard_name": "time"}),
+            "gauge": ("gauge", np.arange(gauges.size, dtype=np.int32), {"long_name": "gauge index", "units": "1"}),
+            "x_gauge": ("gauge", gauges, {"units": "m", "long_name": "gauge distance from the flume's left end"}),
+            "epsilon": ((), float(v["epsilon"]), {"units": "1", "long_name": "incident amplitude a/d"}),
+            "immersion": ((), float(v.get("immersion", np.nan)),
+                          {"units": "1", "long_name": "curtain immersion d_immer/d (NaN: no curtain)"}),
+            "l0": ((), float(result.settings["l0"]), {"units": "m", "long_name": "initial particle spacing"}),
+            "depth": ((), float(v["depth"]), {"units": "m", "long_name": "still-water depth"}),
+        },
+    )
+    for name, value in metrics.items():
+        units, long_name = METRIC_ATTRS[name]
+        ds[name] = ((), float(value), {"units": units, "long_name": long_name})
+    git = record["provenance"]["git"]
+    ds.attrs = {
+        "Conventions": "CF-1.10",
+        "title": f"ISPH solitary-wave case {case.case_id} of study {case.study}",
+        "institution": "sph-workbench",
+        "source": f"sph-workbench ISPH solver {solver.__version__}, git {git['commit']}"
+                  f"{' (dirty)' if git['dirty'] else ''}",
+        "history": f"{record['end']}: computed by workbench in {record['wall_seconds']:.1f} s "
+                   f"({result.n_particles} particles, {result.n_steps} steps)",
+        "statepoint": json.dumps(case.values, sort_keys=True),
+        "settings": json.dumps(result.settings, sort_keys=True, default=str),
+        "case_id": case.case_id,
+        "n_particles": int(result.n_particles),
+        "n_steps": int(result.n_steps),
+        "wall_seconds": float(result.wall_seconds),
+        "us_per_particle_step": float(result.us_per_particle_step),
+    }
+    return ds
+
+
+def write_result(path: Path, ds: xr.Dataset):
+    _atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"))
+
+
+def open_result(path: Path) -> xr.Dataset | None:
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            return ds.load()
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+class StudyLock:
+    """An exclusive lock on a study's workspace, held while a run is on."""
+
+    def __init__(self, root: Path, study: str):
+        self.path = root / study / ".lock"
+        self.fh = None
+
+    def __enter__(self):
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.fh = open(self.path, "a+")
+        try:
+            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.fh.seek(0)
+            holder = self.fh.read().strip() or "another process"
+            self.fh.close()
+            raise RuntimeError(f"study workspace {self.path.parent} is in use by {holder}; "
+                               f"wait for that run to finish (or stop it) before starting another") from None
+        self.fh.seek(0)
+        self.fh.truncate()
+        self.fh.write(f"pid {os.getpid()} on {socket.gethostname()} since {now()}")
+        self.fh.flush()
+        return self
+
+    def __exit__(self, *exc):
+        self.fh.seek(0)
+        self.fh.truncate()
+        fcntl.flock(self.fh, fcntl.LOCK_UN)
+        self.fh.close()

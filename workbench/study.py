@@ -1,0 +1,260 @@
+"""Study files (``studies/*.toml``) -> a validated grid of cases with stable ids.
+
+A study answers one scientific question. Its file holds
+
+    [study]     name, description, scene ("wall" | "curtain" | "flume"), fidelity,
+                duration (s, optional: sized from the scene when absent)
+    [scene]     fixed scene values: depth, length, epsilon, immersion, curtain_x,
+                crest_x, l0, gauges
+    [numerics]  optional solver settings (fields of ``solver.Numerics``)
+    [grid]      lists that are crossed into cases; keys are scene or numerics keys, or
+                fidelity
+
+Everything is checked before anything runs; errors name the file, the key, the value
+and what is allowed. A case's id is the hash of its canonical state point (every value
+that changes the result, floats normalised), as in signac.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+import solver
+from solver.scene import FIDELITY_DEPTH_FRACTION
+from solver.waves import exact_solitary_wave
+
+STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
+KINDS = ("wall", "curtain", "flume")
+SCENE_KEYS = {"depth": float, "length": float, "epsilon": float, "immersion": float, "curtain_x": float,
+              "crest_x": float, "l0": float, "gauges": list}
+NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
+STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
+GRID_KEYS = set(SCENE_KEYS) - {"gauges"} | set(NUMERIC_KEYS) | {"fidelity"}
+PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
+
+
+class StudyError(ValueError):
+    """A study file is malformed; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Case:
+    """One point of a study's grid: the state point and everything derived from it."""
+
+    study: str
+    kind: str
+    values: dict            # scene values (SI), fidelity, duration and numerics
+    case_id: str
+    grid_point: dict        # the grid coordinates of this case
+
+    def scene(self) -> solver.Scene:
+        return build_scene(self.kind, self.values)
+
+    @property
+    def duration(self) -> float:
+        return float(self.values["duration"])
+
+
+@dataclass
+class Study:
+    name: str
+    description: str
+    kind: str
+    path: Path
+    grid: dict
+    cases: list = field(default_factory=list)
+
+
+def _canonical(value):
+    if isinstance(value, float):
+        return float(f"{value:.12g}")
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _canonical(v) for k, v in sorted(value.items())}
+    return value
+
+
+def case_id(statepoint: dict) -> str:
+    """md5 of the canonical JSON of a state point (first 12 hex digits)."""
+    text = json.dumps(_canonical(statepoint), sort_keys=True)
+    return hashlib.md5(text.encode()).hexdigest()[:12]
+
+
+def default_gauges(kind: str, values: dict) -> list[float]:
+    """Gauge positions (m) that separate the waves a scene's analysis needs.
+
+    wall:    a line of gauges every d/4 over the last 3 d before the wall (crest
+             attachment), and one 6 d seaward of it (incident wave).
+    curtain: 8 d and 6 d before the curtain (incident celerity; at 6 d the incident and
+             reflected crests pass apart in time), 10 d and 12 d behind it (the
+             transmitted wave has formed; its celerity).
+    flume:   every 5 d from the crest's start over 25 d (celerity, amplitude).
+    """
+    d = values["depth"]
+    if kind == "wall":
+        end = values["length_m"]
+        return [end - 6 * d] + [end - k * 0.25 * d for k in range(12, 0, -1)]
+    if kind == "curtain":
+        xc = values["curtain_x"]
+        return [xc - 8 * d, xc - 6 * d, xc + 10 * d, xc + 12 * d]
+    return [values["crest_m"] + 5 * k * d for k in range(0, 6)]
+
+
+def build_scene(kind: str, values: dict, with_gauges: bool = True) -> solver.Scene:
+    num_values = {k: values[k] for k in NUMERIC_KEYS if k in values}
+    structure = None
+    if kind == "wall":
+        structure = solver.VerticalWall()
+    elif kind == "curtain":
+        structure = solver.Curtain(x=values["curtain_x"], immersion=values["immersion"])
+    return solver.Scene(
+        depth=values["depth"],
+        wave=solver.SolitaryWave(values["epsilon"], crest_x=values.get("crest_x")),
+        structure=structure,
+        gauges=tuple(values.get("gauges", ())) if with_gauges else (),
+        length=values.get("length"),
+        l0=values.get("l0"),
+        fidelity=values.get("fidelity", "paper"),
+        numerics=solver.Numerics(**num_values),
+    )
+
+
+def default_duration(kind: str, scene: solver.Scene, gauges) -> float:
+    """Seconds until the waves the analysis needs have passed their gauges."""
+    d, g = scene.depth, scene.numerics.gravity
+    c = exact_solitary_wave(scene.wave.epsilon).froude * np.sqrt(g * d)
+    tau = np.sqrt(d / g)
+    width = 2.0 * scene.tail / c  # the wave's passage time down to 1e-5 d... generous
+    if kind == "wall":
+        return (scene.flume_length - scene.crest_x) / c + 15.0 * tau
+    if kind == "curtain":
+        x_c = scene.curtain_x
+        reflected = (2 * x_c - scene.crest_x - gauges[1]) / c
+        transmitted = (gauges[-1] - scene.crest_x) / c
+        return max(reflected, transmitted) + 0.35 * width
+    return (max(gauges) - scene.crest_x) / c + 0.25 * width
+
+
+def _check_type(path, section, key, value, kind):
+    if kind is float and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    if kind is int and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if kind is str and isinstance(value, str):
+        return value
+    if kind is list and isinstance(value, list) and all(isinstance(v, (int, float)) for v in value):
+        return [float(v) for v in value]
+    name = getattr(kind, "__name__", str(kind))
+    raise StudyError(f"{path}: [{section}] {key} = {value!r}: expected {name}")
+
+
+def _numeric_type(key):
+    t = NUMERIC_KEYS[key]
+    return {"float": float, "int": int, "str": str}.get(t, t) if isinstance(t, str) else t
+
+
+def resolve(name_or_path: str) -> Path:
+    """A study name (file in studies/) or a path to a TOML file anywhere."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise StudyError(f"{p}: no such study file")
+        return p
+    candidate = STUDIES_DIR / f"{name_or_path}.toml"
+    if not candidate.is_file():
+        known = sorted(q.stem for q in STUDIES_DIR.glob("*.toml"))
+        raise StudyError(f"no study named {name_or_path!r}; known studies: {', '.join(known)} "
+                         f"(or give a path to a .toml file)")
+    return candidate
+
+
+def load_study(name_or_path: str, fidelity: str | None = None) -> Study:
+    """Parse, validate and expand a study into its cases. ``fidelity`` overrides the
+    file's (and any fidelity in its grid)."""
+    path = resolve(name_or_path)
+    try:
+        doc = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise StudyError(f"{path}: not valid TOML: {exc}") from None
+    unknown = set(doc) - {"study", "scene", "numerics", "grid"}
+    if unknown:
+        raise StudyError(f"{path}: unknown section [{sorted(unknown)[0]}]; allowed: [study], [scene], [numerics], [grid]")
+    head = doc.get("study", {})
+    for k in head:
+        if k not in STUDY_KEYS:
+            raise StudyError(f"{path}: [study] unknown key {k!r}; allowed: {', '.join(sorted(STUDY_KEYS))}")
+    head = {k: _check_type(path, "study", k, v, STUDY_KEYS[k]) for k, v in head.items()}
+    kind = head.get("scene")
+    if kind not in KINDS:
+        raise StudyError(f"{path}: [study] scene = {kind!r}: expected one of {', '.join(KINDS)}")
+    base: dict = dict(PAPER_CURTAIN) if kind == "curtain" else {}
+    for k, v in doc.get("scene", {}).items():
+        if k not in SCENE_KEYS:
+            raise StudyError(f"{path}: [scene] unknown key {k!r}; allowed: {', '.join(sorted(SCENE_KEYS))}")
+        base[k] = _check_type(path, "scene", k, v, SCENE_KEYS[k])
+    for k, v in doc.get("numerics", {}).items():
+        if k not in NUMERIC_KEYS:
+            raise StudyError(f"{path}: [numerics] unknown key {k!r}; allowed: {', '.join(sorted(NUMERIC_KEYS))}")
+        base[k] = _check_type(path, "numerics", k, v, _numeric_type(k))
+    base["fidelity"] = head.get("fidelity", "draft")
+    if fidelity is not None:
+        if fidelity not in FIDELITY_DEPTH_FRACTION:
+            raise StudyError(f"--fidelity {fidelity!r}: expected one of {', '.join(FIDELITY_DEPTH_FRACTION)}")
+        base["fidelity"] = fidelity
+    grid = {}
+    for k, v in doc.get("grid", {}).items():
+        if k not in GRID_KEYS:
+            raise StudyError(f"{path}: [grid] unknown key {k!r}; allowed: {', '.join(sorted(GRID_KEYS))}")
+        if not isinstance(v, list) or not v:
+            raise StudyError(f"{path}: [grid] {k} = {v!r}: expected a non-empty list")
+        kind_k = SCENE_KEYS.get(k) or (_numeric_type(k) if k in NUMERIC_KEYS else str)
+        grid[k] = [_check_type(path, "grid", k, x, kind_k) for x in v]
+    if fidelity is not None:
+        grid.pop("fidelity", None)
+    for k in ("depth", "epsilon"):
+        if k not in base and k not in grid:
+            raise StudyError(f"{path}: [{'scene'}] {k} is required (in [scene] or [grid])")
+    if kind == "curtain" and "immersion" not in base and "immersion" not in grid:
+        raise StudyError(f"{path}: [scene] immersion is required for a curtain study (in [scene] or [grid])")
+
+    study = Study(name=head.get("name", path.stem), description=head.get("description", ""), kind=kind,
+                  path=path, grid=grid)
+    keys = list(grid)
+    for combo in itertools.product(*(grid[k] for k in keys)):
+        values = dict(base)
+        values.update(dict(zip(keys, combo)))
+        try:
+            scene = build_scene(kind, values, with_gauges=False)
+        except ValueError as exc:
+            raise StudyError(f"{path}: case {dict(zip(keys, combo))}: {exc}") from None
+        if "gauges" not in values:
+            values["gauges"] = default_gauges(kind, dict(values, length_m=scene.flume_length, crest_m=scene.crest_x))
+        try:
+            scene = build_scene(kind, values)
+        except ValueError as exc:
+            raise StudyError(f"{path}: case {dict(zip(keys, combo))}: {exc}") from None
+        values["duration"] = head.get("duration") or default_duration(kind, scene, values["gauges"])
+        statepoint = {"kind": kind, "l0": scene.spacing, "length": scene.flume_length, "crest_x": scene.crest_x,
+                      "numerics": {f.name: getattr(scene.numerics, f.name) for f in fields(solver.Numerics)},
+                      **{k: v for k, v in values.items() if k not in NUMERIC_KEYS and k != "fidelity"}}
+        study.cases.append(Case(study=study.name, kind=kind, values=values, case_id=case_id(statepoint),
+                                grid_point=dict(zip(keys, combo))))
+    return study
+
+
+def estimate_cost(case: Case) -> dict:
+    """Particles, steps and core-seconds a case will take (a rough a-priori estimate)."""
+    scene = case.scene()
+    d, l0 = scene.depth, scene.spacing
+    n = int(scene.flume_length * d / l0**2 * 1.15)
+    g = scene.numerics.gravity
+    speed = max((case.values["epsilon"] + 0.3) * np.sqrt(g * d), np.sqrt(g * l0))
+    steps = int(case.duration / (scene.numerics.courant * l0 / speed))
+    return {"particles": n, "steps": steps, "core_seconds": n * steps * 12e-6}
