@@ -75,8 +75,8 @@ def run_case(case: Case, root: str) -> dict:
 class ProgressBar:
     """One line on stderr: cases done / total, failures, and the running cases' simulated time."""
 
-    def __init__(self, root: Path, study: Study, todo: list, out=sys.stderr):
-        self.root, self.study, self.todo, self.out = root, study, todo, out
+    def __init__(self, root: Path, study: Study, todo: list, out=None):
+        self.root, self.study, self.todo, self.out = root, study, todo, out or sys.stderr
         self.done = self.failed = 0
         self.started = _time.monotonic()
         self._stop = threading.Event()
@@ -125,9 +125,10 @@ def select_cases(root: Path, study: Study, retry_failed: bool) -> list:
 
 
 def run_study(study: Study, root: Path, jobs: int | None = None, scheduler: str | None = None,
-              retry_failed: bool = False, out=sys.stderr) -> list:
+              retry_failed: bool = False, out=None) -> list:
     """Run the cases not yet done (and the failed ones with ``retry_failed``), stream
     their records back, then rebuild summary.nc. Returns the records of this run."""
+    out = out or sys.stderr
     with store.StudyLock(root, study.name):
         todo = select_cases(root, study, retry_failed)
         if not todo:

@@ -1,0 +1,191 @@
+"""Studies, case identity, resumable runs, failures, netCDF results and the CLI."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from workbench import store
+from workbench.cli import main
+from workbench.runner import run_study
+from workbench.study import StudyError, case_id, load_study
+
+TINY = """
+[study]
+name = "tiny"
+scene = "flume"
+fidelity = "draft"
+duration = {duration}
+
+[scene]
+depth = 0.1
+length = 1.6
+crest_x = 0.5
+gauges = [0.5, 0.6, 0.7, 0.8]
+
+[grid]
+epsilon = [0.2, 0.3]
+{extra}
+"""
+
+
+def tiny(tmp_path, duration=0.5, extra="", name="tiny.toml"):
+    p = tmp_path / name
+    p.write_text(TINY.format(duration=duration, extra=extra))
+    return p
+
+
+def test_case_ids_are_stable_and_float_normalised():
+    a = case_id({"epsilon": 0.3, "l0": 0.01})
+    assert a == case_id({"l0": 0.01, "epsilon": 0.30000000000000004})
+    assert a != case_id({"epsilon": 0.31, "l0": 0.01})
+
+
+def test_the_shipped_studies_expand_to_the_papers_grids():
+    curtain = load_study("curtain_sweep")
+    assert len(curtain.cases) == 8
+    assert sorted({c.values["immersion"] for c in curtain.cases}) == [0.0, 0.25, 0.5, 0.75]
+    assert all(c.values["depth"] == 0.2 and c.values["curtain_x"] == 4.0 for c in curtain.cases)
+    wall = load_study("wall_reflection")
+    eps = [c.values["epsilon"] for c in wall.cases]
+    assert min(eps) == 0.05 and max(eps) == 0.75
+    assert len({c.case_id for c in wall.cases}) == len(wall.cases)
+    paper = load_study("curtain_sweep", fidelity="paper")
+    assert all(c.scene().spacing == pytest.approx(0.01) for c in paper.cases)
+
+
+@pytest.mark.parametrize("text, message", [
+    ('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\nepsilon = 0.3\nwidth = 3\n', "[scene] unknown key 'width'"),
+    ('[study]\nscene = "pool"\n', "scene = 'pool'"),
+    ('[study]\nscene = "flume"\n[scene]\ndepth = "deep"\nepsilon = 0.3\n', "[scene] depth = 'deep': expected float"),
+    ('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\n[grid]\nepsilon = [0.3, 0.9]\n', "wave.epsilon = 0.9"),
+    ('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\n[grid]\nepsilon = 0.3\n', "expected a non-empty list"),
+    ('[study]\nscene = "curtain"\n[scene]\nepsilon = 0.3\n', "immersion is required"),
+])
+def test_malformed_study_files_name_file_and_key(tmp_path, text, message):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(StudyError) as err:
+        load_study(str(p))
+    assert str(p) in str(err.value) and message in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_cli_reports_a_bad_study_in_one_line(tmp_path, capsys):
+    p = tmp_path / "bad.toml"
+    p.write_text('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\nepsilon = 0.3\nwidth = 3\n')
+    assert main(["study", str(p)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "width" in err
+
+
+def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_path, capsys):
+    root = store.workspace_root()
+    study = load_study(str(tiny(tmp_path)))
+    records = run_study(study, root, jobs=2)
+    assert sorted(r["status"] for r in records) == ["done", "done"]
+    assert run_study(study, root, jobs=2) == []
+    assert "nothing to run" in capsys.readouterr().err
+    victim = study.cases[1]
+    (store.case_dir(root, "tiny", victim.case_id) / "result.nc").unlink()
+    again = run_study(study, root, jobs=2)
+    assert [r["case_id"] for r in again] == [victim.case_id]
+
+    ds = xr.open_dataset(store.case_dir(root, "tiny", victim.case_id) / "result.nc")
+    assert ds.attrs["Conventions"] == "CF-1.10"
+    assert ds.eta.dims == ("gauge", "time") and ds.eta.attrs["units"] == "m"
+    assert ds.force.attrs["units"] == "N m-1"
+    for name in ds.variables:
+        assert "units" in ds[name].attrs and "long_name" in ds[name].attrs, name
+    assert float(ds.epsilon) == victim.values["epsilon"]
+    assert json.loads(ds.attrs["statepoint"])["epsilon"] == victim.values["epsilon"]
+    assert "git" in ds.attrs["source"]
+    record = json.loads((store.case_dir(root, "tiny", victim.case_id) / "record.json").read_text())
+    assert record["provenance"]["dependencies"]["numba"] != "missing"
+    assert record["n_particles"] > 0 and record["n_steps"] > 0
+
+    summary = xr.open_dataset(root / "tiny" / "summary.nc")
+    assert summary.amplitude_ratio.dims == ("epsilon",)
+    assert np.isfinite(summary.amplitude_ratio).all()
+    assert summary.celerity.attrs["units"] == "m s-1"
+
+
+def test_a_failing_case_is_recorded_and_retried(tmp_path, capsys):
+    root = store.workspace_root()
+    path = tiny(tmp_path, extra="courant = [0.1, 8.0]")
+    study = load_study(str(path))
+    records = run_study(study, root, jobs=2)
+    failed = [r for r in records if r["status"] == "failed"]
+    assert len(failed) == 2 and len(records) == 4       # courant = 8 blows up, for both amplitudes
+    assert all("simulation stopped" in r["reason"] for r in failed)
+    assert main(["status", str(path)]) == 0
+    table = capsys.readouterr().out
+    assert table.count("failed") == 2 and "simulation stopped" in table
+    assert run_study(study, root) == []                  # failed cases are not retried by default
+    retried = run_study(study, root, retry_failed=True)
+    assert sorted(r["case_id"] for r in retried) == sorted(r["case_id"] for r in failed)
+
+
+def test_a_killed_run_keeps_finished_cases_and_resumes(tmp_path):
+    root = tmp_path / "ws"
+    path = tiny(tmp_path, duration=0.6, extra="l0 = [0.0125, 0.0124, 0.0123]")
+    cmd = [sys.executable, "-m", "workbench.cli", "--workspace", str(root), "study", str(path), "--jobs", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    cases = root / "tiny" / "cases"
+    while time.time() < deadline and len(list(cases.glob("*/result.nc"))) < 2:
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = {p.parent.name for p in cases.glob("*/result.nc")}
+    assert len(finished) >= 2
+    for p in cases.glob("*/result.nc"):
+        assert store.open_result(p) is not None          # every result there is whole
+    study = load_study(str(path))
+    resumed = run_study(study, root, jobs=2)
+    assert {r["case_id"] for r in resumed}.isdisjoint(finished)
+    assert len(finished) + len(resumed) == len(study.cases)
+
+
+def test_a_second_run_on_the_same_workspace_is_refused(tmp_path):
+    root = store.workspace_root()
+    study = load_study(str(tiny(tmp_path)))
+    with store.StudyLock(root, "tiny"):
+        with pytest.raises(RuntimeError, match="in use by pid"):
+            run_study(study, root)
+
+
+def test_dask_cluster_gives_the_same_results_as_local_joblib(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    study = load_study(str(tiny(tmp_path, duration=0.15)))
+    local_root, dask_root = tmp_path / "local", tmp_path / "dask"
+    run_study(study, local_root, jobs=2)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                  dashboard_address=None, processes=True) as cluster:
+        records = run_study(study, dask_root, scheduler=cluster.scheduler_address)
+    assert sorted(r["status"] for r in records) == ["done", "done"]
+    for case in study.cases:
+        a = store.open_result(store.case_dir(local_root, "tiny", case.case_id) / "result.nc")
+        b = store.open_result(store.case_dir(dask_root, "tiny", case.case_id) / "result.nc")
+        np.testing.assert_allclose(a.eta.values, b.eta.values, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(a.force.values, b.force.values, rtol=0, atol=1e-9, equal_nan=True)
+
+
+def test_dry_run_lists_cases_with_cost(tmp_path, capsys):
+    assert main(["study", "curtain_sweep", "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("pending") == 8 and "core-minutes" in out
+
+
+def test_help_explains_every_verb_with_an_example(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    for verb in ("workbench study", "workbench status", "workbench show"):
+        assert verb in text
