@@ -8,6 +8,7 @@ import numba
 import numpy as np
 
 from .kernel import kernel_dwdr, kernel_w
+from .pressure import mirror_jump
 
 
 @numba.njit(cache=True)
@@ -71,16 +72,15 @@ def velocity_divergence(x, y, u, v, m, rho, n_active, table, count, h, mirrored,
 
 
 @numba.njit(cache=True)
-def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0, mirrored, us, vs,
-                      neumann, gx, gy):
+def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0, mirrored, normal, us, vs,
+                      neumann, rho0_g, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
     ``corrected`` the difference form sum_b V_b (P_b - P_a) grad W renormalised by the
     kernel's first moment (Bonet & Lok 1999), with V_b = m_b/rho0 and divided by rho0.
     It is exact for linear pressure even where the kernel is truncated at the free
     surface, where (14) supplies only about half of the hydrostatic support and the
     summation density understates the water's. A ``mirrored`` boundary neighbour carries
-    a's pressure continued by the PPE's Neumann condition,
-    P_b = P_a + neumann * u*_a . (r_b - r_a), neumann = rho0/dt (see ``pressure``)."""
+    a's pressure continued by the PPE's boundary condition (``pressure.mirror_jump``)."""
     for a in range(n_fluid):
         pa = p[a] / (rho[a] * rho[a])
         sx = 0.0
@@ -98,7 +98,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0
                 dw = kernel_dwdr(r, h) / r
                 pb = p[b]
                 if mirrored[b]:
-                    pb = p[a] - neumann * (us[a] * dx + vs[a] * dy)
+                    pb = p[a] + mirror_jump(us[a], vs[a], dx, dy, normal[b, 0], normal[b, 1], neumann, rho0_g)
                 if corrected:
                     vb = m[b] / rho0
                     f = vb * (pb - p[a]) * dw

@@ -34,6 +34,7 @@ class Particles:
     side: np.ndarray     # 0, or -1 / +1 for the seaward / lee particle group of a curtain
     mirror: np.ndarray   # for a dummy: index of the wall particle whose pressure it takes
     face: np.ndarray     # SEAWARD_FACE / LEE_FACE for wall particles on the structure's faces
+    normal: np.ndarray   # [n, 2] 0/1 masks of the axes a boundary particle's wall faces along
     n_fluid: int
     n_wall: int
     curtain_x: float     # x of the curtain's centre plane (inf when there is none)
@@ -57,15 +58,16 @@ def lattice_mass(l0: float, h: float, rho0: float) -> float:
     return rho0 / total
 
 
-def _wall_block(xs, ys, side=0, face=NO_FACE):
+def _wall_block(xs, ys, normal, side=0, face=NO_FACE):
+    """A block of boundary particles; ``normal`` = (x, y) masks of the axes along which
+    its wall faces the fluid: (0, 1) bed, (1, 0) vertical walls, (1, 1) corners."""
     xx, yy = np.meshgrid(np.asarray(xs, float), np.asarray(ys, float), indexing="ij")
     n = xx.size
-    return dict(x=xx.ravel(), y=yy.ravel(), side=np.full(n, side, np.int8), face=np.full(n, face, np.int8))
+    return dict(x=xx.ravel(), y=yy.ravel(), side=np.full(n, side, np.int8), face=np.full(n, face, np.int8),
+                normal=np.tile(np.asarray(normal, float), (n, 1)))
 
 
 def _concat(blocks):
-    if not blocks:
-        return dict(x=np.zeros(0), y=np.zeros(0), side=np.zeros(0, np.int8), face=np.zeros(0, np.int8))
     return {k: np.concatenate([b[k] for b in blocks]) for k in blocks[0]}
 
 
@@ -104,28 +106,30 @@ def build_particles(scene: Scene) -> Particles:
     # every wall particle touches the fluid side.
     bed_x = np.arange(-0.5 * l0, length + 0.5 * l0 + 1e-9 * l0, l0)
     corner_x = np.concatenate([-0.5 * l0 - layers, length + 0.5 * l0 + layers])
-    walls.append(("wall", _wall_block(bed_x, [-0.5 * l0])))
-    walls.append(("dummy", _wall_block(bed_x, -0.5 * l0 - layers)))
-    walls.append(("dummy", _wall_block(corner_x, -0.5 * l0 - np.arange(0, nd + 1) * l0)))
+    bed, vertical, corner = (0.0, 1.0), (1.0, 0.0), (1.0, 1.0)
+    walls.append(("wall", _wall_block(bed_x, [-0.5 * l0], bed)))
+    walls.append(("dummy", _wall_block(bed_x, -0.5 * l0 - layers, bed)))
+    walls.append(("dummy", _wall_block(corner_x, -0.5 * l0 - np.arange(0, nd + 1) * l0, corner)))
     # Left end wall.
     ly = np.arange(0.5 * l0, top_left, l0)
-    walls.append(("wall", _wall_block([-0.5 * l0], ly)))
-    walls.append(("dummy", _wall_block(-0.5 * l0 - layers, ly)))
+    walls.append(("wall", _wall_block([-0.5 * l0], ly, vertical)))
+    walls.append(("dummy", _wall_block(-0.5 * l0 - layers, ly, vertical)))
     # Right end wall: the structure itself for a VerticalWall scene.
     ry = np.arange(0.5 * l0, top_right, l0)
     rface = SEAWARD_FACE if isinstance(scene.structure, VerticalWall) else NO_FACE
-    walls.append(("wall", _wall_block([length + 0.5 * l0], ry, face=rface)))
-    walls.append(("dummy", _wall_block(length + 0.5 * l0 + layers, ry)))
+    walls.append(("wall", _wall_block([length + 0.5 * l0], ry, vertical, face=rface)))
+    walls.append(("dummy", _wall_block(length + 0.5 * l0 + layers, ry, vertical)))
 
     curtain_x = np.inf
     if isinstance(scene.structure, Curtain):
         curtain_x = scene.curtain_x
         tip = scene.curtain_tip
-        cy = np.arange(tip + 0.5 * l0, top_right, l0)
-        walls.append(("wall", _wall_block([curtain_x - 0.5 * l0], cy, side=-1, face=SEAWARD_FACE)))
-        walls.append(("dummy", _wall_block(curtain_x - 0.5 * l0 + layers, cy, side=-1)))
-        walls.append(("wall", _wall_block([curtain_x + 0.5 * l0], cy, side=1, face=LEE_FACE)))
-        walls.append(("dummy", _wall_block(curtain_x + 0.5 * l0 - layers, cy, side=1)))
+        # The tip row faces down as well as sideways.
+        for cy, normal in ((np.array([tip + 0.5 * l0]), corner), (np.arange(tip + 1.5 * l0, top_right, l0), vertical)):
+            walls.append(("wall", _wall_block([curtain_x - 0.5 * l0], cy, normal, side=-1, face=SEAWARD_FACE)))
+            walls.append(("dummy", _wall_block(curtain_x - 0.5 * l0 + layers, cy, normal, side=-1)))
+            walls.append(("wall", _wall_block([curtain_x + 0.5 * l0], cy, normal, side=1, face=LEE_FACE)))
+            walls.append(("dummy", _wall_block(curtain_x + 0.5 * l0 - layers, cy, normal, side=1)))
         keep = ~((np.abs(fx - curtain_x) < l0) & (fy > tip))
         fx, fy, fm = fx[keep], fy[keep], fm[keep]
 
@@ -139,6 +143,7 @@ def build_particles(scene: Scene) -> Particles:
     side = np.concatenate([np.zeros(nf, np.int8), wall["side"], dummy["side"]])
     face = np.concatenate([np.zeros(nf, np.int8), wall["face"], dummy["face"]])
     m = np.concatenate([fm, np.full(nw + ndm, m0)])
+    normal = np.concatenate([np.zeros((nf, 2)), wall["normal"], dummy["normal"]])
 
     # Each dummy takes the pressure of the nearest wall particle of its own group.
     mirror = np.full(x.size, -1, np.int32)
@@ -161,5 +166,5 @@ def build_particles(scene: Scene) -> Particles:
         p[near] = np.clip(wave.pressure((x[near] - crest) / d, y[near] / d - 1.0), 0.0, None) * rho0 * g * d
     p[nf + nw:] = p[mirror[nf + nw:]]
 
-    return Particles(x=x, y=y, u=u, v=v, p=p, m=m, kind=kind, side=side, mirror=mirror, face=face,
+    return Particles(x=x, y=y, u=u, v=v, p=p, m=m, kind=kind, side=side, mirror=mirror, face=face, normal=normal,
                      n_fluid=nf, n_wall=nw, curtain_x=float(curtain_x))

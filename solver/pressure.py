@@ -22,15 +22,26 @@ import numpy as np
 from .kernel import kernel_dwdr
 
 
+@numba.njit(cache=True, inline="always")
+def mirror_jump(usa, vsa, dx, dy, nx, ny, neumann, rho0_g):
+    """P_b - P_a for a mirrored boundary particle b seen from fluid particle a, with
+    (dx, dy) = r_a - r_b: the projection's Neumann condition on the wall's normal axes
+    (nx, ny), hydrostatic on a vertical wall's tangent."""
+    return -neumann * (usa * dx * nx + vsa * dy * ny) + rho0_g * dy * (1.0 - ny)
+
+
 @numba.njit(cache=True)
-def assemble_ppe(x, y, us, vs, m, rho, mirrored, n_active, table, count, h, unknown, n_unknown, known, neumann):
+def assemble_ppe(x, y, us, vs, m, rho, mirrored, normal, n_active, table, count, h, unknown, n_unknown, known,
+                 neumann, rho0_g):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
     pressure continued by the Neumann condition dP/dn = (rho0/dt) u* . n of the
-    projection, P_b = P_a + neumann * u*_a . (r_b - r_a) with neumann = rho0/dt (0 gives
-    the homogeneous condition of the paper's dummies); its known part moves to the
-    right-hand side. Other known neighbours (the free surface) contribute A_ab known_b."""
+    projection along its wall's normal axes and hydrostatically along a vertical wall,
+    P_b = P_a + neumann * sum_normal_axes u*_a (r_b - r_a) + rho0_g (y_a - y_b) [tangent y]
+    (``normal`` masks the axes; neumann = rho0/dt and rho0_g = rho0 g, or both 0 for the
+    homogeneous condition of the paper's dummies); its known part moves to the
+    right-hand side. On tangential axes u* would add a spurious (rho0/dt) u_t dx. Other known neighbours (the free surface) contribute A_ab known_b."""
     indptr = np.zeros(n_unknown + 1, np.int64)
     for a in range(n_active):
         i = unknown[a]
@@ -70,7 +81,7 @@ def assemble_ppe(x, y, us, vs, m, rho, mirrored, n_active, table, count, h, unkn
             rs = rho[a] + rho[b]
             coef = -8.0 * m[a] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
             if mirrored[b]:
-                bc[i] -= coef * neumann * (us[a] * dx + vs[a] * dy)
+                bc[i] += coef * mirror_jump(us[a], vs[a], dx, dy, normal[b, 0], normal[b, 1], neumann, rho0_g)
                 continue
             diag += coef
             j = unknown[b]

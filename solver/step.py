@@ -72,6 +72,7 @@ class ISPHState:
         self.kind = particles.kind
         self.side = particles.side
         self.mirror = particles.mirror
+        self.normal = particles.normal
         self.nf = particles.n_fluid
         self.na = particles.n_active
         self.rho = np.full(n, numerics.rho0)
@@ -115,6 +116,7 @@ class ISPHState:
         self.steps += 1
         paper_walls = num.walls == "ppe"
         neumann = 0.0 if paper_walls else num.rho0 / dt
+        rho0_g = num.rho0 * num.gravity
         self.count, ok = build_neighbours(self.x, self.y, self.side, na, self.p_.curtain_x,
                                           2.0 * h + SKIN * self.l0, self.table)
         if not ok:
@@ -136,8 +138,8 @@ class ISPHState:
             fluid_surface = np.flatnonzero(self.surface[:nf])
             p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
-            self.xs, self.ys, self.us, self.vs, self.m, self.rho, self.mirrored, na, self.table, self.count, h,
-            unknown, interior.size, p, neumann)
+            self.xs, self.ys, self.us, self.vs, self.m, self.rho, self.mirrored, self.normal, na, self.table,
+            self.count, h, unknown, interior.size, p, neumann, 0.0 if paper_walls else rho0_g)
         m_i, rho_i = self.m[interior], rho_a[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if num.source == "mixed":
@@ -154,7 +156,8 @@ class ISPHState:
             w = self.mirror[self.dummies]
             p[self.dummies] = p[w]
         pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, h,
-                          num.gradient == "corrected", num.rho0, self.mirrored, self.us, self.vs, neumann,
+                          num.gradient == "corrected", num.rho0, self.mirrored, self.normal, self.us, self.vs, neumann,
+                          0.0 if paper_walls else rho0_g,
                           self.gx, self.gy)
         corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
                   nf, dt, num.position_update == "centred")
