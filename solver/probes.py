@@ -2,8 +2,8 @@
 
 The free surface on a vertical line is where the fluid's kernel sum sum_b (m_b/rho0) W
 falls to half its value in the bulk (the 0.5 level of a smoothed step sits on the
-interface), which resolves the surface to a fraction of l0. Next to a wall the bulk value
-is that of a half lattice, computed once.
+interface), which resolves the surface to a fraction of l0. Next to a wall the fluid is
+mirrored in the wall's face.
 """
 import math
 
@@ -26,21 +26,29 @@ def _column_sum(xc, yc, vol, x0, y0, h):
 
 
 @numba.njit(cache=True)
-def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy):
+def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy, mirror_x):
     """Height of the free surface above the bed on the line x = x0: the highest y where the
-    fluid kernel sum equals bulk/2 (bisection). Returns NaN when no fluid is near."""
+    fluid kernel sum equals bulk/2 (bisection). Returns NaN when no fluid is near.
+
+    Beside a wall face at ``mirror_x`` (> x0; inf for none) only the fluid seaward of it
+    counts, together with its mirror image, so the line sees a full kernel there too."""
     sel = np.zeros(n_fluid, np.bool_)
     top = -1e300
     for i in range(n_fluid):
-        if abs(x[i] - x0) < 2.0 * h:
+        if abs(x[i] - x0) < 2.0 * h and x[i] < mirror_x:
             sel[i] = True
             if y[i] > top:
                 top = y[i]
     idx = np.flatnonzero(sel)
     if idx.size == 0:
         return np.nan
-    xc, yc = x[idx], y[idx]
-    vol = m[idx] / rho0
+    if np.isfinite(mirror_x):
+        xc = np.concatenate((x[idx], 2.0 * mirror_x - x[idx]))
+        yc = np.concatenate((y[idx], y[idx]))
+        vol = np.concatenate((m[idx], m[idx])) / rho0
+    else:
+        xc, yc = x[idx], y[idx]
+        vol = m[idx] / rho0
     half = 0.5 * bulk
     hi = top + 2.0 * h
     lo = hi - dy
@@ -58,21 +66,17 @@ def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy):
     return 0.5 * (lo + hi)
 
 
-def lattice_sums(l0: float, h: float, mass: float, rho0: float) -> tuple[float, float]:
-    """Bulk kernel sums of a square lattice: on an open line (full lattice) and on the
-    first column beside a wall (columns only on one side), averaged over the line."""
+def lattice_sum(l0: float, h: float, mass: float, rho0: float) -> float:
+    """Bulk kernel sum sum_b (m_b/rho0) W of a square lattice on a line through it,
+    averaged over the line."""
     n = int(np.ceil(2 * h / l0)) + 1
-    offsets = np.linspace(0.0, l0, 8, endpoint=False)
-    full, half = [], []
-    for oy in offsets:
-        cols = np.arange(-n, n + 1) * l0
+    cols = np.arange(-n, n + 1) * l0
+    sums = []
+    for oy in np.linspace(0.0, l0, 8, endpoint=False):
         rows = np.arange(-n - 1, n + 2) * l0 + oy
         xx, yy = np.meshgrid(cols, rows, indexing="ij")
-        w = np.array([kernel_w(r, h) for r in np.hypot(xx, yy).ravel()]).reshape(xx.shape)
-        full.append(w.sum())
-        half.append(w[cols <= 1e-12 * l0].sum())
-    vol = mass / rho0
-    return vol * float(np.mean(full)), vol * float(np.mean(half))
+        sums.append(sum(kernel_w(r, h) for r in np.hypot(xx, yy).ravel()))
+    return mass / rho0 * float(np.mean(sums))
 
 
 @numba.njit(cache=True)

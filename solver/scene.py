@@ -106,7 +106,7 @@ class Numerics:
     walls: str = "mirror"
     surface_pressure: str = "hydrostatic"
     gradient: str = "corrected"
-    position_update: str = "projected"
+    position_update: str = "centred"
     shifting: float = 0.2
     dummy_layers: int = 3
     gravity: float = 9.81
