@@ -37,8 +37,10 @@ def predictor(x, y, u, v, m, n_fluid, table, count, h, nu, rho0, gravity, dt, us
 
 
 @numba.njit(cache=True)
-def density(x, y, m, n_active, table, count, h, rho):
-    """Summation density, Eq. (12), for fluid and wall particles (self term included)."""
+def density(x, y, m, n_active, table, count, h, wet, rho):
+    """Summation density, Eq. (12), for fluid and wall particles (self term included).
+    A boundary particle counts with its wetness ``wet`` (1 for fluid): a dry wall above
+    the waterline must not make the fluid at the wall look deeper than it is."""
     w0 = kernel_w(0.0, h)
     for a in range(n_active):
         s = m[a] * w0
@@ -46,8 +48,24 @@ def density(x, y, m, n_active, table, count, h, rho):
             b = table[a, k]
             dx = x[a] - x[b]
             dy = y[a] - y[b]
-            s += m[b] * kernel_w(math.sqrt(dx * dx + dy * dy), h)
+            s += wet[b] * m[b] * kernel_w(math.sqrt(dx * dx + dy * dy), h)
         rho[a] = s
+
+
+@numba.njit(cache=True)
+def wall_wetness(y, n_fluid, n_active, table, count, l0, mirror, wet):
+    """Wetness of each wall particle from the highest fluid particle beside it: 1 up to
+    the free surface (half a spacing above that particle), falling to 0 one spacing
+    above it; dummies take their wall particle's."""
+    for a in range(n_fluid, n_active):
+        top = -1e300
+        for k in range(count[a]):
+            b = table[a, k]
+            if b < n_fluid and y[b] > top:
+                top = y[b]
+        wet[a] = min(1.0, max(0.0, (top + 0.5 * l0 - y[a]) / l0 + 0.5))
+    for a in range(n_active, y.size):
+        wet[a] = wet[mirror[a]]
 
 
 @numba.njit(cache=True)

@@ -8,7 +8,7 @@ import numpy as np
 
 from .kernel import kernel_w
 from .neighbours import build_neighbours
-from .operators import corrector, density, predictor, pressure_gradient, shift_particles, velocity_divergence, wall_pressure
+from .operators import corrector, density, predictor, pressure_gradient, shift_particles, velocity_divergence, wall_pressure, wall_wetness
 from .particles import DUMMY, FLUID, Particles
 from .pressure import assemble_ppe, solve_pcg
 from .scene import Numerics
@@ -89,6 +89,7 @@ class ISPHState:
         self.wall_out = np.zeros(particles.n_wall)
         self.mirrored = self.kind == DUMMY if numerics.walls == "ppe" else self.kind != FLUID
         self.surface_layer = SurfaceLayer(l0, self.h, float(self.m[self.nf]), numerics)
+        self.wet = np.ones(n)
 
     def time_step(self) -> float:
         """dt = C min(l0 / Vmax, l0^2 / nu0), Eqs (18)-(19), Vmax floored at sqrt(g l0)."""
@@ -123,7 +124,8 @@ class ISPHState:
             raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
         predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, h,
                   num.viscosity, num.rho0, num.gravity, dt, self.us, self.vs, self.xs, self.ys)
-        density(self.xs, self.ys, self.m, na, self.table, self.count, h, self.rho)
+        wall_wetness(self.ys, nf, na, self.table, self.count, self.l0, self.mirror, self.wet)
+        density(self.xs, self.ys, self.m, na, self.table, self.count, h, self.wet, self.rho)
         rho_a = self.rho[:na]
         self.surface = rho_a < (1.0 - num.surface_threshold) * num.rho0
         if not paper_walls:
