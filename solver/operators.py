@@ -37,19 +37,31 @@ def predictor(x, y, u, v, m, n_fluid, table, count, h, nu, rho0, gravity, dt, us
 
 
 @numba.njit(cache=True)
-def density(x, y, m, n_active, table, count, h, wet, rho):
-    """Summation density, Eq. (12), for fluid and wall particles (self term included).
-    A boundary particle counts with its wetness ``wet`` (1 for fluid): a dry wall above
-    the waterline must not make the fluid at the wall look deeper than it is."""
+def density_and_divergence(x, y, u, v, m, n_active, table, count, h, wet, mirrored, rho0, rho, div):
+    """One pass for the summation density, Eq. (12) (self term included), and the
+    velocity divergence of the "mixed" PPE source, for fluid and wall particles.
+
+    A boundary particle counts in the density with its wetness ``wet`` (1 for fluid): a
+    dry wall above the waterline must not make the fluid at the wall look deeper than it
+    is. The divergence is the difference form sum_b (m_b/rho0)(u_b - u_a) . grad_a W_ab
+    (exact for a uniform field, unlike the symmetric Eq. (15) near a free surface);
+    mirrored boundary particles move with a and drop out of it: the wall acts through the
+    PPE's Neumann condition instead."""
     w0 = kernel_w(0.0, h)
     for a in range(n_active):
         s = m[a] * w0
+        dv = 0.0
         for k in range(count[a]):
             b = table[a, k]
             dx = x[a] - x[b]
             dy = y[a] - y[b]
-            s += wet[b] * m[b] * kernel_w(math.sqrt(dx * dx + dy * dy), h)
+            r = math.sqrt(dx * dx + dy * dy)
+            s += wet[b] * m[b] * kernel_w(r, h)
+            if not mirrored[b] and r > 1e-12:
+                f = m[b] / rho0 * kernel_dwdr(r, h) / r
+                dv += f * ((u[b] - u[a]) * dx + (v[b] - v[a]) * dy)
         rho[a] = s
+        div[a] = dv
 
 
 @numba.njit(cache=True)
@@ -66,27 +78,6 @@ def wall_wetness(y, n_fluid, n_active, table, count, l0, mirror, wet):
         wet[a] = min(1.0, max(0.0, (top + 0.5 * l0 - y[a]) / l0 + 0.5))
     for a in range(n_active, y.size):
         wet[a] = wet[mirror[a]]
-
-
-@numba.njit(cache=True)
-def velocity_divergence(x, y, u, v, m, rho, n_active, table, count, h, mirrored, out):
-    """div u_a = sum_b (m_b/rho_b)(u_b - u_a) . grad_a W_ab, the difference form of the
-    SPH divergence (exact for a uniform field, unlike the symmetric Eq. (15) near a free
-    surface); used by the "mixed" PPE source. Mirrored boundary particles move with a
-    and drop out: the wall acts through the PPE's Neumann condition instead."""
-    for a in range(n_active):
-        s = 0.0
-        for k in range(count[a]):
-            b = table[a, k]
-            if mirrored[b]:
-                continue
-            dx = x[a] - x[b]
-            dy = y[a] - y[b]
-            r = math.sqrt(dx * dx + dy * dy)
-            if r < 2.0 * h and r > 1e-12:
-                f = m[b] / rho[b] * kernel_dwdr(r, h) / r
-                s += f * ((u[b] - u[a]) * dx + (v[b] - v[a]) * dy)
-        out[a] = s
 
 
 @numba.njit(cache=True)

@@ -143,7 +143,8 @@ def _matvec(indptr, indices, data, xv, out):
 @numba.njit(cache=True)
 def solve_pcg(indptr, indices, data, b, xv, tol, max_iter):
     """Solve A x = b in place (x holds the warm start). Returns (iterations, relative
-    residual); iterations == max_iter + 1 means no convergence."""
+    residual); iterations == max_iter + 1 means no convergence. Plain loops: numba's
+    array expressions would allocate a temporary per operation."""
     n = b.size
     bnorm = math.sqrt(np.dot(b, b))
     if bnorm == 0.0:
@@ -152,7 +153,8 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter):
     dinv = _dic_factor(indptr, indices, data)
     r = np.empty(n)
     _matvec(indptr, indices, data, xv, r)
-    r = b - r
+    for i in range(n):
+        r[i] = b[i] - r[i]
     z = np.empty(n)
     _dic_apply(indptr, indices, data, dinv, r, z)
     pdir = z.copy()
@@ -164,12 +166,17 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter):
             return it, res
         _matvec(indptr, indices, data, pdir, q)
         alpha = rz / np.dot(pdir, q)
-        xv += alpha * pdir
-        r -= alpha * q
-        res = math.sqrt(np.dot(r, r)) / bnorm
+        rr = 0.0
+        for i in range(n):
+            xv[i] += alpha * pdir[i]
+            r[i] -= alpha * q[i]
+            rr += r[i] * r[i]
+        res = math.sqrt(rr) / bnorm
         _dic_apply(indptr, indices, data, dinv, r, z)
         rz_new = np.dot(r, z)
-        pdir = z + (rz_new / rz) * pdir
+        beta = rz_new / rz
+        for i in range(n):
+            pdir[i] = z[i] + beta * pdir[i]
         rz = rz_new
     if res < tol:
         return max_iter, res

@@ -89,7 +89,8 @@ class Numerics:
                   form, exact for linear pressure at the free surface)
     position_update  "centred" (paper Eq. 8) or "projected": r* + dt (u(t+1) - u*), the
                   displacement the PPE's density target assumes
-    ppe_tolerance relative residual |r|/|b| at which the preconditioned CG stops
+    ppe_tolerance relative residual |r|/|b| at which the preconditioned CG stops (1e-5:
+                  the paper's 0.1 Pa between iterates is ~5e-5 of rho g d at d = 0.2 m)
     ppe_max_iterations  the solve fails (a blow-up) past this many iterations
     shifting      particle-shifting coefficient A of D = A h^2 (Lind et al. 2012), 0 = off
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
@@ -101,7 +102,7 @@ class Numerics:
     surface_threshold: float = 0.005
     source: str = "mixed"
     density_relaxation: float = 1.0
-    ppe_tolerance: float = 1.0e-6
+    ppe_tolerance: float = 1.0e-5
     ppe_max_iterations: int = 2000
     walls: str = "mirror"
     surface_pressure: str = "hydrostatic"

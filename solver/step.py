@@ -8,12 +8,12 @@ import numpy as np
 
 from .kernel import kernel_w
 from .neighbours import build_neighbours
-from .operators import corrector, density, predictor, pressure_gradient, shift_particles, velocity_divergence, wall_pressure, wall_wetness
+from .operators import (corrector, density_and_divergence, predictor, pressure_gradient, shift_particles,
+                        wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
 from .pressure import assemble_ppe, solve_pcg
 from .scene import Numerics
 
-SKIN = 0.5      # neighbour radius = 2h + SKIN * l0; a step moves particles < 0.2 l0
 MAX_NEIGHBOURS = 160
 RESORT_EVERY = 20  # steps between cell-order sorts of the fluid particles
 
@@ -69,6 +69,7 @@ class ISPHState:
         self.p = particles.p.copy()
         self.m = particles.m.copy()
         self.steps = 0
+        self.fresh_table = True
         self.kind = particles.kind
         self.side = particles.side
         self.mirror = particles.mirror
@@ -104,28 +105,37 @@ class ISPHState:
     def sort_fluid(self):
         """Reorder the fluid particles cell by cell, so neighbours sit close in memory."""
         nf = self.nf
-        cell = 2.0 * self.h + SKIN * self.l0
+        cell = 2.0 * self.h
         key = np.floor((self.x[:nf] - self.x[:nf].min()) / cell) * 1e6 + np.floor(self.y[:nf] / cell)
         order = np.argsort(key, kind="stable")
         for arr in (self.x, self.y, self.u, self.v, self.p, self.m, self.rho):
             arr[:nf] = arr[:nf][order]
 
+    def _neighbours(self, x, y):
+        self.count, ok = build_neighbours(x, y, self.side, self.na, self.p_.curtain_x, 2.0 * self.h, self.table)
+        if not ok:
+            raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
+        self.fresh_table = False
+
     def advance(self, dt: float) -> StepInfo:
         num, h, nf, na = self.num, self.h, self.nf, self.na
         if self.steps % RESORT_EVERY == 0:
             self.sort_fluid()
+            self.fresh_table = True
         self.steps += 1
         paper_walls = num.walls == "ppe"
         neumann = 0.0 if paper_walls else num.rho0 / dt
         rho0_g = num.rho0 * num.gravity
-        self.count, ok = build_neighbours(self.x, self.y, self.side, na, self.p_.curtain_x,
-                                          2.0 * h + SKIN * self.l0, self.table)
-        if not ok:
-            raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
+        if self.fresh_table:
+            self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t)
+        # The predictor's viscous term uses the table of r* of the step before (within a
+        # fifth of l0 of r(t)); every later pass uses a table at r*, within exactly 2h.
         predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, h,
                   num.viscosity, num.rho0, num.gravity, dt, self.us, self.vs, self.xs, self.ys)
+        self._neighbours(self.xs, self.ys)
         wall_wetness(self.ys, nf, na, self.table, self.count, self.l0, self.mirror, self.wet)
-        density(self.xs, self.ys, self.m, na, self.table, self.count, h, self.wet, self.rho)
+        density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, h, self.wet,
+                               self.mirrored, num.rho0, self.rho, self.div)
         rho_a = self.rho[:na]
         self.surface = rho_a < (1.0 - num.surface_threshold) * num.rho0
         if not paper_walls:
@@ -145,8 +155,6 @@ class ISPHState:
         m_i, rho_i = self.m[interior], rho_a[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if num.source == "mixed":
-            velocity_divergence(self.xs, self.ys, self.us, self.vs, self.m, self.rho, na,
-                                self.table, self.count, h, self.mirrored, self.div)
             rhs -= m_i * self.div[interior] / dt
         solution = np.ascontiguousarray(p[interior])
         its, res = solve_pcg(indptr, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations)
