@@ -101,7 +101,7 @@ class Numerics:
     viscosity: float = 1.0e-6
     surface_threshold: float = 0.005
     source: str = "mixed"
-    density_relaxation: float = 1.0
+    density_relaxation: float = 0.3
     ppe_tolerance: float = 1.0e-5
     ppe_max_iterations: int = 2000
     walls: str = "mirror"

@@ -119,7 +119,9 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
             dt = state.time_step()
             if dt < MIN_DT * tau:
                 raise BlowUp(f"time step collapsed to {dt:.3e} s")
-            dt = min(dt, duration - t)
+            remaining = duration - t
+            if remaining < 2.0 * dt:  # end on time without a sliver of a step
+                dt = remaining / np.ceil(remaining / dt)
             info = state.advance(dt)
             t += dt
             steps += 1

@@ -158,10 +158,11 @@ class WallMetrics:
 def wall_metrics(time, runup, eta_near) -> WallMetrics:
     """Run-up and crest attachment/detachment at a wall.
 
-    ``eta_near[gauge, time]`` holds the surface on a line of gauges seaward of the wall.
-    The crest (the highest point of the surface) is attached to the wall while the run-up
-    is at least every gauge's elevation: attachment is the first such moment after the
-    wave arrives, detachment the last (Cooker et al. 1997).
+    ``eta_near[gauge, time]`` holds the surface on a line of gauges seaward of the wall,
+    ordered towards it. The crest (the highest point of the surface) is attached to the
+    wall while it is at the wall or at the last gauge before it (so the times are known to
+    that gauge's distance over the celerity): attachment is the first such moment around
+    the maximum run-up, detachment the last (Cooker et al. 1997).
     """
     time = np.asarray(time, float)
     runup = np.asarray(runup, float)
@@ -169,7 +170,11 @@ def wall_metrics(time, runup, eta_near) -> WallMetrics:
     t0, r0 = crest(time, runup)
     if not np.isfinite(r0) or r0 <= 0.0:
         raise RecordTooShort("no run-up on the wall in this record")
-    attached = np.isfinite(runup) & (runup >= np.nanmax(near, axis=0)) & (runup > 0.2 * r0)
+    # The crest is at the wall when the highest point of the line (gauges ordered towards
+    # the wall, then the wall itself) is the wall or the gauge next to it.
+    line = np.vstack([near, runup[None, :]])
+    highest = np.nanargmax(np.where(np.isfinite(line), line, -np.inf), axis=0)
+    attached = (highest >= line.shape[0] - 2) & (runup > 0.2 * r0)
     i0 = int(np.argmin(np.abs(time - t0)))
     if not attached[i0]:
         attached[i0] = True

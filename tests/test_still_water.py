@@ -1,0 +1,64 @@
+"""Still water for 20 tau: the scheme holds hydrostatic balance (issue #2, check 1 and 5)."""
+import numpy as np
+import pytest
+
+import solver
+from solver.particles import WALL, build_particles
+
+D, G = 0.2, 9.81
+TAU = np.sqrt(D / G)
+
+
+@pytest.fixture(scope="module")
+def still():
+    scene = solver.Scene(depth=D, wave=None, structure=solver.VerticalWall(), length=1.0, fidelity="draft",
+                         gauges=(0.5,))
+    speeds = []
+    result = solver.simulate(scene, 20 * TAU, snapshot_times=(20 * TAU,),
+                             progress=lambda t, T: speeds.append(t))
+    return scene, result
+
+
+def test_still_water_stays_still(still):
+    scene, r = still
+    snap = r.snapshots[-1]
+    speed = np.hypot(snap["u"], snap["v"]) / np.sqrt(G * D)
+    assert np.sqrt(np.mean(speed**2)) < 0.01            # rms speed below 1% of sqrt(g d)
+    below_surface_layer = snap["y"] < D - 3 * scene.spacing
+    assert speed[below_surface_layer].max() < 0.02
+    assert speed.max() < 0.05                             # the free-surface layer jiggles most
+    assert np.nanmax(np.abs(r.eta[0])) < 0.02 * D
+
+
+def test_hydrostatic_pressure_and_wall_force(still):
+    scene, r = still
+    snap = r.snapshots[-1]
+    deep = (snap["y"] < 0.5 * D) & (np.abs(snap["x"] - 0.5) < 0.3)
+    hydro = 1000 * G * (D - snap["y"][deep])
+    assert np.mean(snap["p"][deep] / hydro) == pytest.approx(1.0, abs=0.02)
+    # the wall carries the still water's hydrostatic thrust rho g d^2 / 2 (to a spacing)
+    assert r.force[-1] / (0.5 * 1000 * G * D**2) == pytest.approx(1.0, abs=0.1)
+
+
+def test_no_particle_crosses_a_wall_and_mass_is_exact(still):
+    scene, r = still
+    snap = r.snapshots[-1]
+    assert snap["x"].min() > 0.0 and snap["x"].max() < scene.flume_length and snap["y"].min() > 0.0
+    assert len(snap["x"]) == r.n_fluid
+    start, end = r.fluid_mass
+    assert end == start                                   # Lagrangian: mass is exact
+    assert start == pytest.approx(1000 * D * scene.flume_length, rel=2e-3)
+
+
+def test_blow_up_stops_with_a_reason():
+    scene = solver.Scene(depth=D, wave=solver.SolitaryWave(0.3, crest_x=0.6), length=1.2, fidelity="draft",
+                         numerics=solver.Numerics(courant=8.0))
+    with pytest.raises(solver.SimulationError) as err:
+        solver.simulate(scene, 2.0)
+    assert err.value.reason and err.value.time < 2.0
+
+
+def test_duration_must_be_positive():
+    scene = solver.Scene(depth=D, wave=None, length=1.0, fidelity="draft")
+    with pytest.raises(ValueError, match="duration"):
+        solver.simulate(scene, 0.0)
