@@ -92,3 +92,14 @@ def test_force_single_and_double_peaks():
     peaks = force_peaks(t, double)
     assert len(peaks) == 2
     assert peaks[0][0] == pytest.approx(0.8, abs=0.01) and peaks[1][0] == pytest.approx(1.2, abs=0.01)
+
+
+def test_running_mean_removes_step_noise_and_keeps_the_signal():
+    from workbench.analysis import running_mean
+    t = np.cumsum(np.r_[0.0, np.full(999, 0.002) * (1 + 0.3 * np.sin(np.arange(999)))])
+    signal = np.exp(-((t - 1.0) / 0.2) ** 2)
+    noisy = signal + 0.3 * (-1.0) ** np.arange(t.size)
+    smooth = running_mean(t, noisy, 0.05)
+    inner = (t > 0.1) & (t < t[-1] - 0.1)
+    assert np.max(np.abs(smooth - signal)[inner]) < 0.05
+    assert np.max(np.abs(noisy - signal)[inner]) > 0.25

@@ -191,6 +191,20 @@ def wall_metrics(time, runup, eta_near) -> WallMetrics:
                        residence_time=float(time[hi] - time[lo]))
 
 
+def running_mean(time, values, window: float):
+    """Centred running mean over ``window`` seconds of a record on any time grid. The ISPH
+    pressure carries step-to-step noise (the projection's density source); forces are
+    read from their running mean over a quarter of tau = sqrt(d/g)."""
+    time = np.asarray(time, float)
+    v = np.nan_to_num(np.asarray(values, float))
+    area = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(time))])
+    lo = np.clip(time - 0.5 * window, time[0], time[-1])
+    hi = np.clip(time + 0.5 * window, time[0], time[-1])
+    a_lo, a_hi = np.interp(lo, time, area), np.interp(hi, time, area)
+    span = hi - lo
+    return np.where(span > 0, (a_hi - a_lo) / np.where(span > 0, span, 1.0), v)
+
+
 def force_peaks(time, force, prominence: float = 0.05) -> list[tuple[float, float]]:
     """Maxima (time s, force N/m) of a force record, each standing out by at least
     ``prominence`` times the record's maximum (the paper's single/double peaks, Figs 3, 7, 8)."""
@@ -218,6 +232,7 @@ def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, stru
         out["celerity"] = celerity(time, eta[first], eta[last], gx[first], gx[last])
         out["amplitude_ratio"] = h1 / h0
         return out
+    force = running_mean(time, force, 0.25 * np.sqrt(depth / GRAVITY))
     peaks = force_peaks(time, force)
     i = int(np.nanargmax(force))
     out["force_max"] = float(force[i])
