@@ -63,13 +63,14 @@ def test_highest_wave_runs_to_the_end_without_blow_up():
 
 
 def curtain_case(immersion):
+    """eps = 0.3 at l0 = d/8 on a short flume: gauges 8 d and 6 d before the curtain,
+    6 d and 8 d behind it, the far wall 12 d behind it."""
     crest_x, x_c = 1.2, 2.8
-    vals = dict(depth=D, curtain_x=x_c)
-    gauges = tuple(default_gauges("curtain", vals))
+    gauges = (x_c - 8 * D, x_c - 6 * D, x_c + 6 * D, x_c + 8 * D)
     structure = None if immersion is None else solver.Curtain(x=x_c, immersion=immersion)
     scene = solver.Scene(depth=D, wave=solver.SolitaryWave(0.3, crest_x=crest_x), structure=structure,
-                         length=7.5, fidelity="draft", gauges=gauges)
-    r = solver.simulate(scene, 3.8)
+                         length=x_c + 12 * D, l0=D / 8, gauges=gauges)
+    r = solver.simulate(scene, 3.0)
     return r, coefficients(r.time, r.eta[1], r.eta[2], gauges[1], gauges[2], x_c, D)
 
 
