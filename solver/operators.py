@@ -153,7 +153,7 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
 
 
 @numba.njit(cache=True)
-def wall_pressure(x, y, p, kind, n_fluid, walls, table, count, h, rho0_g, out):
+def wall_pressure(x, y, p, n_fluid, walls, table, count, h, rho0_g, out):
     """Pressure of wall particles from their fluid neighbours (Adami et al. 2012, walls at
     rest): the Shepard average of P_f + rho0 g (y_f - y_w); zero for a dry wall particle."""
     for k in range(walls.size):

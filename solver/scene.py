@@ -9,8 +9,7 @@ Lengths are metres, measured from the flume's left end (x) and from the bed (y).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
-import math
+from dataclasses import dataclass, field
 
 from .waves import MAX_EPSILON, tail_distance
 
@@ -254,6 +253,3 @@ class Scene:
         if self.structure is None:
             return self.tail
         return self.structure_x - self.tail
-
-    def with_changes(self, **changes) -> "Scene":
-        return replace(self, **changes)

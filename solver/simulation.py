@@ -52,7 +52,7 @@ class Result:
         return 1e6 * self.wall_seconds / max(1, self.n_steps * self.n_particles)
 
 
-def _settings(scene: Scene, particles) -> dict:
+def _settings(scene: Scene) -> dict:
     s = {
         "depth": scene.depth, "epsilon": scene.wave.epsilon if scene.wave is not None else 0.0, "crest_x": scene.crest_x,
         "length": scene.flume_length, "l0": scene.spacing, "fidelity": scene.fidelity if scene.l0 is None else "custom",
@@ -150,5 +150,5 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
         energy=np.asarray(records["energy"]), ppe_iterations=np.asarray(records["ppe"]),
         n_particles=particles.size, n_fluid=nf, n_steps=steps, wall_seconds=wall,
         fluid_mass=(float(particles.m[:nf].sum()), float(state.m[:nf].sum())),
-        settings=_settings(scene, particles), snapshots=snaps,
+        settings=_settings(scene), snapshots=snaps,
     )

@@ -176,7 +176,7 @@ class ISPHState:
                             num.rho0)
         if not paper_walls:
             walls = self.walls
-            wall_pressure(self.xs, self.ys, p, self.kind, nf, walls, self.table, self.count, h,
+            wall_pressure(self.xs, self.ys, p, nf, walls, self.table, self.count, h,
                           num.rho0 * num.gravity, self.wall_out)
             p[walls] = self.wall_out
         return StepInfo(its, res, int(self.surface[:nf].sum()))

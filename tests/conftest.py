@@ -1,4 +1,3 @@
-import os
 from pathlib import Path
 
 import pytest
@@ -16,4 +15,3 @@ def reference_dir():
 @pytest.fixture(autouse=True)
 def _isolated_workspace(tmp_path, monkeypatch):
     monkeypatch.setenv("WORKBENCH_WORKSPACE", str(tmp_path / "workspace"))
-    os.environ.pop("WORKBENCH_SCHEDULER", None)

@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 
 import solver
-from solver.particles import WALL, build_particles
 
 D, G = 0.2, 9.81
 TAU = np.sqrt(D / G)
@@ -13,9 +12,10 @@ TAU = np.sqrt(D / G)
 def still():
     scene = solver.Scene(depth=D, wave=None, structure=solver.VerticalWall(), length=1.0, fidelity="draft",
                          gauges=(0.5,))
-    speeds = []
+    reports = []
     result = solver.simulate(scene, 20 * TAU, snapshot_times=(20 * TAU,),
-                             progress=lambda t, T: speeds.append(t))
+                             progress=lambda t, T: reports.append(t / T))
+    assert len(reports) > 50 and reports[-1] == pytest.approx(1.0)   # progress is reported
     return scene, result
 
 
