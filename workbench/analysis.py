@@ -233,7 +233,7 @@ def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, stru
         out["amplitude_ratio"] = h1 / h0
         return out
     force = running_mean(time, force, 0.25 * np.sqrt(depth / GRAVITY))
-    peaks = force_peaks(time, force)
+    peaks = force_peaks(time, force, prominence=0.2)
     i = int(np.nanargmax(force))
     out["force_max"] = float(force[i])
     out["t_force_max"] = float(time[i])

@@ -48,7 +48,7 @@ METRIC_ATTRS = {
     "residence_time": ("s", "wall residence time t_detach - t_attach"),
     "force_max": ("N m-1", "maximum horizontal force per unit width on the structure (running mean over tau/4)"),
     "t_force_max": ("s", "time of the maximum force"),
-    "force_peaks": ("1", "number of force maxima standing out by 5% of the maximum (running mean over tau/4)"),
+    "force_peaks": ("1", "number of force maxima standing out by 20% of the maximum (running mean over tau/4)"),
     "celerity": ("m s-1", "celerity of the incident crest between gauges"),
     "celerity_transmitted": ("m s-1", "celerity of the transmitted crest"),
     "amplitude_ratio": ("1", "crest height at the last gauge over the first"),

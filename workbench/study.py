@@ -37,6 +37,7 @@ NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 GRID_KEYS = set(SCENE_KEYS) - {"gauges"} | set(NUMERIC_KEYS) | {"fidelity"}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
+US_PER_PARTICLE_STEP = 5.0  # measured by benchmarks/speed.py on the 2-core development machine
 
 
 class StudyError(ValueError):
@@ -257,4 +258,4 @@ def estimate_cost(case: Case) -> dict:
     g = scene.numerics.gravity
     speed = max((case.values["epsilon"] + 0.3) * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(case.duration / (scene.numerics.courant * l0 / speed))
-    return {"particles": n, "steps": steps, "core_seconds": n * steps * 12e-6}
+    return {"particles": n, "steps": steps, "core_seconds": n * steps * US_PER_PARTICLE_STEP * 1e-6}
