@@ -1,8 +1,9 @@
 """A solitary wave in the numerical flume: propagation, wall reflection, extremes, curtain.
 
 CI runs these at draft fidelity (l0 = d/10) on shortened flumes; the paper-fidelity
-figures come from benchmarks/validate.py. Measured at draft when written: celerity -1.4%,
-amplitude +3.6% over 20 d; run-up at eps = 0.1 -5% of Su & Mirie (1980).
+figures come from benchmarks/validate.py. Measured when written, eps = 0.3 over 20 d:
+celerity -1.4% and crest +3.6% at draft, -0.45% and +2.0% at paper fidelity; run-up at
+eps = 0.1 -5% of Su & Mirie (1980) at draft.
 """
 import numpy as np
 import pytest
