@@ -6,7 +6,8 @@ Prints, for each check, the measured numbers beside theory:
   propagation  eps = 0.3 over 20 d of flat flume: celerity vs the exact (Clamond-Dutykh)
                value, crest height after 20 d vs at the start
   wall         eps = 0.1 ... 0.7 against a vertical wall: maximum run-up vs Su & Mirie
-               (1980), attachment < maximum < detachment, force maxima (single/double)
+               (1980), attachment < maximum < detachment, force maxima (running mean over
+               tau/4, maxima standing out by 20%: single or double)
   extreme      eps = 0.75 against the wall: runs to the end without blow-up
 Every line states the resolution (l0, particles) and cost (steps, wall seconds, us per
 particle-step) it was made with.
@@ -20,7 +21,7 @@ import numpy as np
 
 import solver
 from solver.waves import exact_solitary_wave, su_mirie_runup
-from workbench.analysis import celerity, crest, force_peaks, wall_metrics
+from workbench.analysis import celerity, crest, force_peaks, running_mean, wall_metrics
 from workbench.study import default_gauges
 
 D, G = 0.2, 9.81
@@ -55,7 +56,7 @@ def wall(fidelity, eps, span=10.0):
     c = exact_solitary_wave(eps).froude * np.sqrt(G * D)
     r = solver.simulate(scene, span * D / c + 10 * TAU)
     m = wall_metrics(r.time, r.runup, r.eta[1:])
-    peaks = force_peaks(r.time, r.force, prominence=0.05)
+    peaks = force_peaks(r.time, running_mean(r.time, r.force, 0.25 * TAU), prominence=0.2)
     f = ", ".join(f"{(t - m.t_runup_max) / TAU:+.2f} tau: {v / (1000 * G * D * D):.3f}" for t, v in peaks)
     sm = su_mirie_runup(eps)
     order = "ok" if m.t_attach < m.t_runup_max < m.t_detach else "WRONG ORDER"
