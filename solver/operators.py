@@ -82,7 +82,7 @@ def wall_wetness(y, n_fluid, n_active, table, count, l0, mirror, wet):
 
 @numba.njit(cache=True)
 def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0, mirrored, normal, us, vs,
-                      neumann, rho0_g, gx, gy):
+                      neumann, rho0_g, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
     ``corrected`` the difference form sum_b V_b (P_b - P_a) grad W renormalised by the
     kernel's first moment (Bonet & Lok 1999), with V_b = m_b/rho0 and divided by rho0.
@@ -109,7 +109,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0
                 if mirrored[b]:
                     pb = p[a] + mirror_jump(us[a], vs[a], dx, dy, normal[b, 0], normal[b, 1], neumann, rho0_g)
                 if corrected:
-                    vb = m[b] / rho0
+                    vb = wet[b] * m[b] / rho0
                     f = vb * (pb - p[a]) * dw
                     mxx -= vb * dx * dx * dw
                     mxy -= vb * dx * dy * dw

@@ -31,8 +31,8 @@ def mirror_jump(usa, vsa, dx, dy, nx, ny, neumann, rho0_g):
 
 
 @numba.njit(cache=True)
-def assemble_ppe(x, y, us, vs, m, rho, mirrored, normal, n_active, table, count, h, unknown, n_unknown, known,
-                 neumann, rho0_g):
+def assemble_ppe(x, y, us, vs, m, rho, mirrored, normal, wet, n_active, table, count, h, unknown, n_unknown,
+                 known, neumann, rho0_g):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
@@ -81,7 +81,7 @@ def assemble_ppe(x, y, us, vs, m, rho, mirrored, normal, n_active, table, count,
             rs = rho[a] + rho[b]
             coef = -8.0 * m[a] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
             if mirrored[b]:
-                bc[i] += coef * mirror_jump(us[a], vs[a], dx, dy, normal[b, 0], normal[b, 1], neumann, rho0_g)
+                bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], dx, dy, normal[b, 0], normal[b, 1], neumann, rho0_g)
                 continue
             diag += coef
             j = unknown[b]

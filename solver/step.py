@@ -150,7 +150,7 @@ class ISPHState:
             fluid_surface = np.flatnonzero(self.surface[:nf])
             p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
-            self.xs, self.ys, self.us, self.vs, self.m, self.rho, self.mirrored, self.normal, na, self.table,
+            self.xs, self.ys, self.us, self.vs, self.m, self.rho, self.mirrored, self.normal, self.wet, na, self.table,
             self.count, h, unknown, interior.size, p, neumann, 0.0 if paper_walls else rho0_g)
         m_i, rho_i = self.m[interior], rho_a[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
@@ -167,7 +167,7 @@ class ISPHState:
             p[self.dummies] = p[w]
         pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, h,
                           num.gradient == "corrected", num.rho0, self.mirrored, self.normal, self.us, self.vs, neumann,
-                          0.0 if paper_walls else rho0_g,
+                          0.0 if paper_walls else rho0_g, self.wet,
                           self.gx, self.gy)
         corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
                   nf, dt, num.position_update == "centred")
