@@ -5,6 +5,7 @@ returned ``Result`` holds every record and the settings it ran with.
 """
 from __future__ import annotations
 
+import math
 import time as _time
 from dataclasses import asdict, dataclass, field
 
@@ -149,6 +150,6 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
         force=np.asarray(records["force"]), runup=np.asarray(records["runup"]),
         energy=np.asarray(records["energy"]), ppe_iterations=np.asarray(records["ppe"]),
         n_particles=particles.size, n_fluid=nf, n_steps=steps, wall_seconds=wall,
-        fluid_mass=(float(particles.m[:nf].sum()), float(state.m[:nf].sum())),
+        fluid_mass=(math.fsum(particles.m[:nf]), math.fsum(state.m[:nf])),  # exactly rounded sums
         settings=_settings(scene), snapshots=snaps,
     )
