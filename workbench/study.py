@@ -37,7 +37,9 @@ NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 GRID_KEYS = set(SCENE_KEYS) - {"gauges"} | set(NUMERIC_KEYS) | {"fidelity"}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
-US_PER_PARTICLE_STEP = 5.0  # measured by benchmarks/speed.py on the 2-core development machine
+# us per particle-step ~ 0.5 (d/l0): the PCG iterations grow with the particles per depth
+# (benchmarks/speed.py on the 2-core development machine: 4-5 us at d/10, 14 us at d/20)
+US_PER_PARTICLE_STEP_PER_LAYER = 0.5
 
 
 class StudyError(ValueError):
@@ -258,4 +260,5 @@ def estimate_cost(case: Case) -> dict:
     g = scene.numerics.gravity
     speed = max((case.values["epsilon"] + 0.3) * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(case.duration / (scene.numerics.courant * l0 / speed))
-    return {"particles": n, "steps": steps, "core_seconds": n * steps * US_PER_PARTICLE_STEP * 1e-6}
+    us = US_PER_PARTICLE_STEP_PER_LAYER * d / l0
+    return {"particles": n, "steps": steps, "core_seconds": n * steps * us * 1e-6}
