@@ -124,8 +124,8 @@ class ISPHState:
             self.fresh_table = True
         self.steps += 1
         paper_walls = num.walls == "ppe"
-        neumann = 0.0 if paper_walls else num.rho0 / dt
-        rho0_g = num.rho0 * num.gravity
+        neumann = 0.0 if paper_walls else num.rho0 / dt        # Neumann: dP/dn = rho0 u*.n/dt
+        hydrostatic = 0.0 if paper_walls else num.rho0 * num.gravity  # ... and rho0 g on a wall's tangent
         if self.fresh_table:
             self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t)
         # The predictor's viscous term uses the table of r* of the step before (within a
@@ -133,7 +133,8 @@ class ISPHState:
         predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, h,
                   num.viscosity, num.rho0, num.gravity, dt, self.us, self.vs, self.xs, self.ys)
         self._neighbours(self.xs, self.ys)
-        wall_wetness(self.ys, nf, na, self.table, self.count, self.l0, self.mirror, self.wet)
+        if not paper_walls:
+            wall_wetness(self.ys, nf, na, self.table, self.count, self.l0, self.mirror, self.wet)
         density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, h, self.wet,
                                self.mirrored, num.rho0, self.rho, self.div)
         rho_a = self.rho[:na]
@@ -151,7 +152,7 @@ class ISPHState:
             p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.m, self.rho, self.mirrored, self.normal, self.wet, na, self.table,
-            self.count, h, unknown, interior.size, p, neumann, 0.0 if paper_walls else rho0_g)
+            self.count, h, unknown, interior.size, p, neumann, hydrostatic)
         m_i, rho_i = self.m[interior], rho_a[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if num.source == "mixed":
@@ -167,8 +168,7 @@ class ISPHState:
             p[self.dummies] = p[w]
         pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, h,
                           num.gradient == "corrected", num.rho0, self.mirrored, self.normal, self.us, self.vs, neumann,
-                          0.0 if paper_walls else rho0_g, self.wet,
-                          self.gx, self.gy)
+                          hydrostatic, self.wet, self.gx, self.gy)
         corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
                   nf, dt, num.position_update == "centred")
         if num.shifting > 0.0:
@@ -176,7 +176,6 @@ class ISPHState:
                             num.rho0)
         if not paper_walls:
             walls = self.walls
-            wall_pressure(self.xs, self.ys, p, nf, walls, self.table, self.count, h,
-                          num.rho0 * num.gravity, self.wall_out)
+            wall_pressure(self.xs, self.ys, p, nf, walls, self.table, self.count, h, hydrostatic, self.wall_out)
             p[walls] = self.wall_out
         return StepInfo(its, res, int(self.surface[:nf].sum()))

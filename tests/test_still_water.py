@@ -62,3 +62,17 @@ def test_duration_must_be_positive():
     scene = solver.Scene(depth=D, wave=None, length=1.0, fidelity="draft")
     with pytest.raises(ValueError, match="duration"):
         solver.simulate(scene, 0.0)
+
+
+def test_the_papers_scheme_stays_available_and_the_defaults_are_far_quieter():
+    """Numerics.paper() is the scheme as printed; in still water it is measurably noisier
+    than the defaults (rms 8.5% against 0.3% of sqrt(g d) after 5 tau at draft when
+    written), which is why the defaults depart from it."""
+    rms = {}
+    for name, num in (("paper", solver.Numerics.paper()), ("default", solver.Numerics())):
+        scene = solver.Scene(depth=D, wave=None, structure=solver.VerticalWall(), length=1.0, fidelity="draft",
+                             numerics=num)
+        snap = solver.simulate(scene, 5 * TAU, snapshot_times=(5 * TAU,)).snapshots[-1]
+        rms[name] = np.sqrt(np.mean(snap["u"] ** 2 + snap["v"] ** 2)) / np.sqrt(G * D)
+    assert rms["default"] < 0.01
+    assert rms["paper"] > 5 * rms["default"]
