@@ -134,7 +134,7 @@ def default_duration(kind: str, scene: solver.Scene, gauges) -> float:
     d, g = scene.depth, scene.numerics.gravity
     c = exact_solitary_wave(scene.wave.epsilon).froude * np.sqrt(g * d)
     tau = np.sqrt(d / g)
-    width = 2.0 * scene.tail / c  # the wave's passage time down to 1e-5 d... generous
+    width = 2.0 * scene.tail / c  # time the whole wave, tails down to 1e-5 d, takes to pass a gauge
     if kind == "wall":
         return (scene.flume_length - scene.crest_x) / c + 15.0 * tau
     if kind == "curtain":
