@@ -90,9 +90,6 @@ class Coefficients:
     Kr_energy: float
     Kd_energy: float
 
-    def as_dict(self) -> dict:
-        return asdict(self)
-
 
 def _energy(time, eta, window, depth, height) -> float:
     """Long-wave energy passing a gauge: rho g c int eta^2 dt per rho g (m^3/s * s)."""
@@ -150,9 +147,6 @@ class WallMetrics:
     eta_detach: float
     t_detach: float
     residence_time: float
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
 
 def wall_metrics(time, runup, eta_near) -> WallMetrics:
@@ -239,14 +233,14 @@ def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, stru
     out["t_force_max"] = float(time[i])
     out["force_peaks"] = len(peaks)
     if kind == "wall":
-        out.update(wall_metrics(time, runup, eta[1:]).as_dict())
+        out.update(asdict(wall_metrics(time, runup, eta[1:])))
         window = (time[0], out["t_runup_max"])
         out["celerity"] = celerity(time, eta[0], eta[1], gx[0], gx[1], window, window)
         return out
     # curtain: gauges are [incident pair..., seaward, lee, lee pair...]
     t_r, r0 = crest(time, runup)
     out["runup_max"], out["t_runup_max"] = r0, t_r
-    out.update(coefficients(time, eta[1], eta[2], gx[1], gx[2], structure_x, depth).as_dict())
+    out.update(asdict(coefficients(time, eta[1], eta[2], gx[1], gx[2], structure_x, depth)))
     t_in = out["t_runup_max"]
     out["celerity"] = celerity(time, eta[0], eta[1], gx[0], gx[1], (time[0], t_in), (time[0], t_in))
     out["celerity_transmitted"] = celerity(time, eta[2], eta[3], gx[2], gx[3], (t_in, time[-1]), (t_in, time[-1]))
