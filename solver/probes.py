@@ -1,9 +1,10 @@
 """Probes: wave gauges, run-up on a structure's face, pressure force on a structure.
 
-The free surface on a vertical line is where the fluid's kernel sum sum_b (m_b/rho0) W
-falls to half its value in the bulk (the 0.5 level of a smoothed step sits on the
-interface), which resolves the surface to a fraction of l0. Next to a wall the fluid is
-mirrored in the wall's face.
+At a gauge the free surface on a vertical line is where the fluid's kernel sum
+sum_b (m_b/rho0) W falls to half its value in the bulk (the 0.5 level of a smoothed step
+sits on the interface), which resolves the surface to a fraction of l0. On a wall's face
+the run-up sheet is often thinner than the kernel, whose sum then never reaches that
+level: the waterline is read from the particles touching the face instead.
 """
 import math
 
@@ -26,29 +27,21 @@ def _column_sum(xc, yc, vol, x0, y0, h):
 
 
 @numba.njit(cache=True)
-def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy, mirror_x):
+def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy):
     """Height of the free surface above the bed on the line x = x0: the highest y where the
-    fluid kernel sum equals bulk/2 (bisection). Returns NaN when no fluid is near.
-
-    Beside a wall face at ``mirror_x`` (> x0; inf for none) only the fluid seaward of it
-    counts, together with its mirror image, so the line sees a full kernel there too."""
+    fluid kernel sum equals bulk/2 (bisection). Returns NaN when no fluid is near."""
     sel = np.zeros(n_fluid, np.bool_)
     top = -1e300
     for i in range(n_fluid):
-        if abs(x[i] - x0) < 2.0 * h and x[i] < mirror_x:
+        if abs(x[i] - x0) < 2.0 * h:
             sel[i] = True
             if y[i] > top:
                 top = y[i]
     idx = np.flatnonzero(sel)
     if idx.size == 0:
         return np.nan
-    if np.isfinite(mirror_x):
-        xc = np.concatenate((x[idx], 2.0 * mirror_x - x[idx]))
-        yc = np.concatenate((y[idx], y[idx]))
-        vol = np.concatenate((m[idx], m[idx])) / rho0
-    else:
-        xc, yc = x[idx], y[idx]
-        vol = m[idx] / rho0
+    xc, yc = x[idx], y[idx]
+    vol = m[idx] / rho0
     half = 0.5 * bulk
     hi = top + 2.0 * h
     lo = hi - dy
@@ -64,6 +57,28 @@ def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy, mirror_x):
         else:
             lo = mid
     return 0.5 * (lo + hi)
+
+
+@numba.njit(cache=True)
+def waterline(x, y, n_fluid, face, l0):
+    """Height above the bed of the water touching a wall face at x = face from the seaward
+    side (run-up, paper Fig 2): the highest particle within 1.5 l0 of the face that is
+    joined to the bed through the particles within 3 l0 of it, each less than 2 l0 above
+    the one below (spray thrown off the sheet does not count); the surface is half a
+    spacing above it. NaN when no water touches the face."""
+    near = (x[:n_fluid] > face - 3.0 * l0) & (x[:n_fluid] < face)
+    xs = x[:n_fluid][near]
+    ys = y[:n_fluid][near]
+    order = np.argsort(ys)
+    below = 0.0
+    top = -1.0
+    for k in order:
+        if ys[k] - below > 2.0 * l0:
+            break
+        below = ys[k]
+        if xs[k] > face - 1.5 * l0:
+            top = ys[k]
+    return top + 0.5 * l0 if top >= 0.0 else np.nan
 
 
 def lattice_sum(l0: float, h: float, mass: float, rho0: float) -> float:

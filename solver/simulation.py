@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .particles import LEE_FACE, SEAWARD_FACE, build_particles
-from .probes import face_force, lattice_sum, surface_height
+from .probes import face_force, lattice_sum, surface_height, waterline
 from .scene import Curtain, Scene, VerticalWall
 from .step import BlowUp, ISPHState
 
@@ -88,7 +88,6 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
     bulk = lattice_sum(l0, h, float(particles.m[particles.n_fluid]), num.rho0)
     gauges = np.asarray(scene.gauges, float)
     has_face = isinstance(scene.structure, (VerticalWall, Curtain))
-    face_line = (scene.structure_x - 0.5 * l0) if has_face else np.nan
     x_lo, x_hi = -l0 * (num.dummy_layers + 2), scene.flume_length + l0 * (num.dummy_layers + 2)
     pending_snaps = sorted(float(t) for t in snapshot_times)
     records = {k: [] for k in ("time", "eta", "force", "runup", "energy", "ppe")}
@@ -96,12 +95,11 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
     def record(t, its):
         x, y = state.x, state.y
         records["time"].append(t)
-        records["eta"].append([surface_height(x, y, state.m, nf, xg, h, num.rho0, bulk, 0.25 * l0, np.inf) - d
+        records["eta"].append([surface_height(x, y, state.m, nf, xg, h, num.rho0, bulk, 0.25 * l0) - d
                                for xg in gauges])
         records["force"].append(face_force(state.p, particles.face, nf, state.na, l0, SEAWARD_FACE, LEE_FACE)
                                 if has_face else np.nan)
-        records["runup"].append(surface_height(x, y, state.m, nf, face_line, h, num.rho0, bulk, 0.25 * l0,
-                                               face_line + 0.5 * l0) - d if has_face else np.nan)
+        records["runup"].append(waterline(x, y, nf, scene.structure_x, l0) - d if has_face else np.nan)
         u2 = state.u[:nf] ** 2 + state.v[:nf] ** 2
         records["energy"].append(float(np.sum(state.m[:nf] * (0.5 * u2 + g * y[:nf]))))
         records["ppe"].append(its)

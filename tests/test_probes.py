@@ -1,0 +1,40 @@
+"""Probes on synthetic particle sets with known answers: gauge level and run-up waterline."""
+import numpy as np
+import pytest
+
+from solver.probes import lattice_sum, surface_height, waterline
+
+D, L0 = 0.2, 0.01
+
+
+def lattice(width, depth, x0=0.0):
+    """Particles at the cell centres of a square lattice of spacing L0 filling
+    [x0, x0 + width] x [0, depth]."""
+    xs = x0 + (np.arange(round(width / L0)) + 0.5) * L0
+    ys = (np.arange(round(depth / L0)) + 0.5) * L0
+    x, y = np.meshgrid(xs, ys, indexing="ij")
+    return x.ravel(), y.ravel()
+
+
+def test_gauge_finds_a_flat_surface_to_a_tenth_of_a_spacing():
+    x, y = lattice(0.4, D)
+    m = np.full(x.size, 1000.0 * L0 * L0)
+    h = 2 * L0
+    bulk = lattice_sum(L0, h, m[0], 1000.0)
+    level = surface_height(x, y, m, x.size, 0.2, h, 1000.0, bulk, 0.25 * L0)
+    assert level == pytest.approx(D, abs=0.1 * L0)
+
+
+def test_waterline_climbs_a_thin_sheet_and_ignores_spray():
+    face = 0.4
+    x, y = lattice(face, D)
+    sheet_y = D + (np.arange(30) + 0.5) * L0               # one particle wide, up to 1.5 d
+    spray_y = sheet_y[-1] + 3 * L0                          # a drop thrown off its tip
+    x = np.concatenate([x, np.full(31, face - 0.5 * L0)])
+    y = np.concatenate([y, sheet_y, [spray_y]])
+    assert waterline(x, y, x.size, face, L0) == pytest.approx(2.5 * D)
+    # still water: the waterline is the still-water level
+    xs, ys = lattice(face, D)
+    assert waterline(xs, ys, xs.size, face, L0) == pytest.approx(D)
+    # no water at the face
+    assert np.isnan(waterline(xs, ys, xs.size, face + 10 * L0, L0))
