@@ -7,7 +7,7 @@ Prints, for each check, the measured numbers beside theory:
                value, crest height after 20 d vs at the start
   wall         eps = 0.1 ... 0.7 against a vertical wall: maximum run-up vs Su & Mirie
                (1980), attachment < maximum < detachment, force maxima (running mean over
-               tau/4, maxima standing out by 20%: single or double)
+               tau/4, maxima standing out by 2% of the largest: single or double)
   extreme      eps = 0.75 against the wall: runs to the end without blow-up
 Every line states the resolution (l0, particles) and cost (steps, wall seconds, us per
 particle-step) it was made with.
@@ -56,7 +56,7 @@ def wall(fidelity, eps, span=10.0):
     c = exact_solitary_wave(eps).froude * np.sqrt(G * D)
     r = solver.simulate(scene, span * D / c + 10 * TAU)
     m = wall_metrics(r.time, r.runup, r.eta[1:])
-    peaks = force_peaks(r.time, running_mean(r.time, r.force, 0.25 * TAU), prominence=0.2)
+    peaks = force_peaks(r.time, running_mean(r.time, r.force, 0.25 * TAU), prominence=0.02)
     f = ", ".join(f"{(t - m.t_runup_max) / TAU:+.2f} tau: {v / (1000 * G * D * D):.3f}" for t, v in peaks)
     sm = su_mirie_runup(eps)
     order = "ok" if m.t_attach < m.t_runup_max < m.t_detach else "WRONG ORDER"

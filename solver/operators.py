@@ -80,9 +80,19 @@ def wall_wetness(y, n_fluid, n_active, table, count, l0, mirror, wet):
         wet[a] = wet[mirror[a]]
 
 
+@numba.njit(cache=True, inline="always")
+def renormalise(mxx, mxy, myx, myy, sx, sy):
+    """M^-T (sx, sy) with M_ij = sum_b V_b (r_b - r_a)_i (grad_a W)_j (Bonet & Lok 1999),
+    and whether M was well enough conditioned to use (det M > 0.25; else (sx, sy))."""
+    det = mxx * myy - mxy * myx
+    if det > 0.25:
+        return (myy * sx - myx * sy) / det, (-mxy * sx + mxx * sy) / det, True
+    return sx, sy, False
+
+
 @numba.njit(cache=True)
 def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0, mirrored, normal, us, vs,
-                      neumann, rho0_g, wet, gx, gy):
+                      neumann, tangent, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
     ``corrected`` the difference form sum_b V_b (P_b - P_a) grad W renormalised by the
     kernel's first moment (Bonet & Lok 1999), with V_b = m_b/rho0 and divided by rho0.
@@ -92,6 +102,8 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0
     a's pressure continued by the PPE's boundary condition (``pressure.mirror_jump``)."""
     for a in range(n_fluid):
         pa = p[a] / (rho[a] * rho[a])
+        gxa = gx[a]
+        gya = gy[a]
         sx = 0.0
         sy = 0.0
         mxx = 0.0
@@ -107,7 +119,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0
                 dw = kernel_dwdr(r, h) / r
                 pb = p[b]
                 if mirrored[b]:
-                    pb = p[a] + mirror_jump(us[a], vs[a], dx, dy, normal[b, 0], normal[b, 1], neumann, rho0_g)
+                    pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx, dy, normal[b, 0], normal[b, 1], neumann, tangent)
                 if corrected:
                     vb = wet[b] * m[b] / rho0
                     f = vb * (pb - p[a]) * dw
@@ -120,12 +132,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0
                 sx += f * dx
                 sy += f * dy
         if corrected:
-            det = mxx * myy - mxy * myx
-            if det > 0.25:
-                # gradient = M^-T S, M_ij = sum_b V_b (r_b - r_a)_i (grad_a W)_j
-                cx = (myy * sx - myx * sy) / det
-                cy = (-mxy * sx + mxx * sy) / det
-                sx, sy = cx, cy
+            sx, sy, _ = renormalise(mxx, mxy, myx, myy, sx, sy)
             sx /= rho0
             sy /= rho0
         gx[a] = sx
@@ -153,9 +160,11 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
 
 
 @numba.njit(cache=True)
-def wall_pressure(x, y, p, n_fluid, walls, table, count, h, rho0_g, out):
-    """Pressure of wall particles from their fluid neighbours (Adami et al. 2012, walls at
-    rest): the Shepard average of P_f + rho0 g (y_f - y_w); zero for a dry wall particle."""
+def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, h, rho0, out):
+    """Pressure of wall particles from their fluid neighbours: the Shepard average of
+    P_f + grad P_f . (r_w - r_f) with the fluid's pressure gradient (rho0 gx, rho0 gy) of
+    this step (Adami et al. 2012 take grad P = rho0 g, which misses the dynamic part);
+    zero for a dry wall particle."""
     for k in range(walls.size):
         a = walls[k]
         s = 0.0
@@ -167,7 +176,7 @@ def wall_pressure(x, y, p, n_fluid, walls, table, count, h, rho0_g, out):
             dx = x[a] - x[b]
             dy = y[a] - y[b]
             w = kernel_w(math.sqrt(dx * dx + dy * dy), h)
-            s += w * (p[b] + rho0_g * (y[b] - y[a]))
+            s += w * (p[b] + rho0 * (gx[b] * dx + gy[b] * dy))
             ws += w
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
 
@@ -205,3 +214,64 @@ def shift_particles(x, y, m, n_fluid, table, count, h, surface, coefficient, rho
     for a in range(n_fluid):
         x[a] += dx_out[a]
         y[a] += dy_out[a]
+
+
+@numba.njit(cache=True)
+def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, h, surface, strength, rho0):
+    """Free-surface velocity filter: u_a += strength (u~_a - u_a) on the free-surface
+    particles, with u~_a the value at r_a of the linear field that fits the fluid
+    neighbours (their Shepard average, less the renormalised velocity gradient times the
+    offset of their centroid). A linear flow, a jet's stretching included, passes
+    unchanged; the particle-scale jitter that the free-surface pressure rule leaves
+    undamped (its Dirichlet value follows the particle's own density, which gives a
+    lone surface particle no restoring force) is relaxed away."""
+    du = np.zeros(n_fluid)
+    dv = np.zeros(n_fluid)
+    for a in range(n_fluid):
+        if not surface[a]:
+            continue
+        su = 0.0
+        sv = 0.0
+        sw = 0.0
+        rx = 0.0
+        ry = 0.0
+        gux = 0.0
+        guy = 0.0
+        gvx = 0.0
+        gvy = 0.0
+        mxx = 0.0
+        mxy = 0.0
+        myx = 0.0
+        myy = 0.0
+        for k in range(count[a]):
+            b = table[a, k]
+            if b >= n_fluid:
+                continue
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            r = math.sqrt(dx * dx + dy * dy)
+            vb = m[b] / rho0
+            w = vb * kernel_w(r, h)
+            su += w * (u[b] - u[a])
+            sv += w * (v[b] - v[a])
+            sw += w
+            rx -= w * dx
+            ry -= w * dy
+            if r > 1e-12:
+                dw = vb * kernel_dwdr(r, h) / r
+                gux += (u[b] - u[a]) * dw * dx
+                guy += (u[b] - u[a]) * dw * dy
+                gvx += (v[b] - v[a]) * dw * dx
+                gvy += (v[b] - v[a]) * dw * dy
+                mxx -= dx * dx * dw
+                mxy -= dx * dy * dw
+                myx -= dy * dx * dw
+                myy -= dy * dy * dw
+        ux, uy, ok = renormalise(mxx, mxy, myx, myy, gux, guy)
+        vx, vy, _ = renormalise(mxx, mxy, myx, myy, gvx, gvy)
+        if sw > 0.0 and ok:
+            du[a] = strength * (su - ux * rx - uy * ry) / sw
+            dv[a] = strength * (sv - vx * rx - vy * ry) / sw
+    for a in range(n_fluid):
+        u[a] += du[a]
+        v[a] += dv[a]

@@ -23,16 +23,18 @@ from .kernel import kernel_dwdr
 
 
 @numba.njit(cache=True, inline="always")
-def mirror_jump(usa, vsa, dx, dy, nx, ny, neumann, rho0_g):
+def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
     """P_b - P_a for a mirrored boundary particle b seen from fluid particle a, with
     (dx, dy) = r_a - r_b: the projection's Neumann condition on the wall's normal axes
-    (nx, ny), hydrostatic on a vertical wall's tangent."""
-    return -neumann * (usa * dx * nx + vsa * dy * ny) + rho0_g * dy * (1.0 - ny)
+    (nx, ny); along the wall's tangent, a's pressure gradient (gxa, gya) = grad P / rho0
+    of the step before, times ``tangent`` = rho0."""
+    return (-neumann * (usa * dx * nx + vsa * dy * ny)
+            - tangent * (gxa * dx * (1.0 - nx) + gya * dy * (1.0 - ny)))
 
 
 @numba.njit(cache=True)
-def assemble_ppe(x, y, us, vs, m, rho, mirrored, normal, wet, n_active, table, count, h, unknown, n_unknown,
-                 known, neumann, rho0_g):
+def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, table, count, h, unknown,
+                 n_unknown, known, neumann, tangent):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
@@ -81,7 +83,8 @@ def assemble_ppe(x, y, us, vs, m, rho, mirrored, normal, wet, n_active, table, c
             rs = rho[a] + rho[b]
             coef = -8.0 * m[a] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
             if mirrored[b]:
-                bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], dx, dy, normal[b, 0], normal[b, 1], neumann, rho0_g)
+                bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gx[a], gy[a], dx, dy, normal[b, 0], normal[b, 1],
+                                                     neumann, tangent)
                 continue
             diag += coef
             j = unknown[b]

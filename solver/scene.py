@@ -83,7 +83,10 @@ class Numerics:
     walls         "ppe" (paper 4.1: wall particles are PPE unknowns, dummies take their
                   pressure) or "mirror": walls and dummies carry the fluid particle's own
                   pressure continued by the projection's Neumann condition
-                  dP/dn = rho0 u*.n/dt; still water then keeps its hydrostatic balance
+                  dP/dn = rho0 u*.n/dt, and along the wall by the particle's pressure
+                  gradient of the step before; still water then keeps its hydrostatic
+                  balance, and a run-up sheet is not held to it (with grad P = rho0 g on
+                  the tangent, eps = 0.6 ran up 16% short of Su & Mirie at draft; 2% now)
     gradient      "symmetric" (paper Eq. 14) or "corrected" (renormalised difference
                   form, exact for linear pressure at the free surface)
     position_update  "centred" (paper Eq. 8) or "projected": r* + dt (u(t+1) - u*), the
@@ -93,6 +96,10 @@ class Numerics:
     ppe_max_iterations  the solve fails (a blow-up) past this many iterations
     shifting      particle-shifting coefficient A of D = A h^2 (Lind et al. 2012), 0 = off
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
+    surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
+                  relaxes to the linear fit of its neighbours' (0 = off, the paper).
+                  Without it still water's surface layer jitters up to 3-7% of sqrt(g d)
+                  by 20-30 tau from the wall corners; 2 keeps it under 2%
     """
 
     courant: float = 0.1
@@ -109,6 +116,7 @@ class Numerics:
     position_update: str = "centred"
     shifting: float = 0.2
     dummy_layers: int = 3
+    surface_filter: float = 2.0
     gravity: float = 9.81
     rho0: float = 1000.0
 
@@ -118,7 +126,8 @@ class Numerics:
         gradient (14), wall particles in the PPE with dummies at the wall's pressure
         (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), no shifting."""
         base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
-                    surface_pressure="zero", surface_threshold=0.01, position_update="centred", shifting=0.0)
+                    surface_pressure="zero", surface_threshold=0.01, position_update="centred", shifting=0.0,
+                    surface_filter=0.0)
         base.update(changes)
         return cls(**base)
 
@@ -147,6 +156,8 @@ class Numerics:
             _fail("numerics.ppe_tolerance", self.ppe_tolerance, "must lie in (0, 1)")
         if not 0.0 <= self.shifting <= 1.0:
             _fail("numerics.shifting", self.shifting, "must lie in [0, 1]")
+        if not self.surface_filter >= 0.0:
+            _fail("numerics.surface_filter", self.surface_filter, "must be >= 0 (0 = off; in sqrt(l0/g))")
         if not 2 <= self.dummy_layers <= 6:
             _fail("numerics.dummy_layers", self.dummy_layers, "must lie in 2..6")
 

@@ -8,8 +8,8 @@ import numpy as np
 
 from .kernel import kernel_w
 from .neighbours import build_neighbours
-from .operators import (corrector, density_and_divergence, predictor, pressure_gradient, shift_particles,
-                        wall_pressure, wall_wetness)
+from .operators import (corrector, density_and_divergence, filter_surface_velocity, predictor, pressure_gradient,
+                        shift_particles, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
 from .pressure import assemble_ppe, solve_pcg
 from .scene import Numerics
@@ -85,7 +85,7 @@ class ISPHState:
         self.surface = np.zeros(self.na, bool)
         self.dummies = np.flatnonzero(self.kind == DUMMY)
         self.gx = np.zeros(self.nf)
-        self.gy = np.zeros(self.nf)
+        self.gy = np.full(self.nf, -numerics.gravity)  # grad P / rho0 of the step before: hydrostatic
         self.walls = np.arange(self.nf, self.na)
         self.wall_out = np.zeros(particles.n_wall)
         self.mirrored = self.kind == DUMMY if numerics.walls == "ppe" else self.kind != FLUID
@@ -108,7 +108,7 @@ class ISPHState:
         cell = 2.0 * self.h
         key = np.floor((self.x[:nf] - self.x[:nf].min()) / cell) * 1e6 + np.floor(self.y[:nf] / cell)
         order = np.argsort(key, kind="stable")
-        for arr in (self.x, self.y, self.u, self.v, self.p, self.m, self.rho):
+        for arr in (self.x, self.y, self.u, self.v, self.p, self.m, self.rho, self.gx, self.gy):
             arr[:nf] = arr[:nf][order]
 
     def _neighbours(self, x, y):
@@ -125,7 +125,7 @@ class ISPHState:
         self.steps += 1
         paper_walls = num.walls == "ppe"
         neumann = 0.0 if paper_walls else num.rho0 / dt        # Neumann: dP/dn = rho0 u*.n/dt
-        hydrostatic = 0.0 if paper_walls else num.rho0 * num.gravity  # ... and rho0 g on a wall's tangent
+        tangent = 0.0 if paper_walls else num.rho0  # ... and the last step's grad P on a wall's tangent
         if self.fresh_table:
             self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t)
         # The predictor's viscous term uses the table of r* of the step before (within a
@@ -151,8 +151,8 @@ class ISPHState:
             fluid_surface = np.flatnonzero(self.surface[:nf])
             p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
-            self.xs, self.ys, self.us, self.vs, self.m, self.rho, self.mirrored, self.normal, self.wet, na, self.table,
-            self.count, h, unknown, interior.size, p, neumann, hydrostatic)
+            self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal, self.wet,
+            na, self.table, self.count, h, unknown, interior.size, p, neumann, tangent)
         m_i, rho_i = self.m[interior], rho_a[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if num.source == "mixed":
@@ -168,14 +168,19 @@ class ISPHState:
             p[self.dummies] = p[w]
         pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, h,
                           num.gradient == "corrected", num.rho0, self.mirrored, self.normal, self.us, self.vs, neumann,
-                          hydrostatic, self.wet, self.gx, self.gy)
+                          tangent, self.wet, self.gx, self.gy)
         corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
                   nf, dt, num.position_update == "centred")
+        if num.surface_filter > 0.0:
+            strength = min(1.0, dt / (num.surface_filter * np.sqrt(self.l0 / num.gravity)))
+            filter_surface_velocity(self.xs, self.ys, self.u, self.v, self.m, nf, self.table, self.count, h,
+                                    self.surface, strength, num.rho0)
         if num.shifting > 0.0:
             shift_particles(self.x, self.y, self.m, nf, self.table, self.count, h, self.surface, num.shifting,
                             num.rho0)
         if not paper_walls:
             walls = self.walls
-            wall_pressure(self.xs, self.ys, p, nf, walls, self.table, self.count, h, hydrostatic, self.wall_out)
+            wall_pressure(self.xs, self.ys, p, self.gx, self.gy, nf, walls, self.table, self.count, h, num.rho0,
+                          self.wall_out)
             p[walls] = self.wall_out
         return StepInfo(its, res, int(self.surface[:nf].sum()))

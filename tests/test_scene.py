@@ -35,6 +35,8 @@ def test_wave_and_curtain_ranges():
         solver.Curtain(x=4.0, immersion=1.0)
     with pytest.raises(ValueError, match="numerics.courant"):
         solver.Numerics(courant=-1.0)
+    with pytest.raises(ValueError, match=r"numerics.surface_filter = -1.0.*>= 0"):
+        solver.Numerics(surface_filter=-1.0)
 
 
 def test_fidelity_presets_and_override():

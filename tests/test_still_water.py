@@ -23,10 +23,10 @@ def test_still_water_stays_still(still):
     scene, r = still
     snap = r.snapshots[-1]
     speed = np.hypot(snap["u"], snap["v"]) / np.sqrt(G * D)
-    assert np.sqrt(np.mean(speed**2)) < 0.01            # rms speed below 1% of sqrt(g d)
+    assert np.sqrt(np.mean(speed**2)) < 0.005           # rms speed: 0.25% of sqrt(g d) measured
     below_surface_layer = snap["y"] < D - 3 * scene.spacing
-    assert speed[below_surface_layer].max() < 0.02
-    assert speed.max() < 0.05                             # the free-surface layer jiggles most
+    assert speed[below_surface_layer].max() < 0.01      # 0.8% measured
+    assert speed.max() < 0.03                             # the free-surface layer jiggles most: 1.9%
     assert np.nanmax(np.abs(r.eta[0])) < 0.02 * D
 
 

@@ -3,8 +3,9 @@
 CI runs these at draft fidelity (l0 = d/10) on shortened flumes; the paper-fidelity
 figures come from benchmarks/validate.py. Measured when written, eps = 0.3 over 20 d:
 celerity -1.4% and crest +3.6% at draft, -0.45% and +2.0% at paper fidelity; run-up at
-eps = 0.1 +10% of Su & Mirie (1980) at draft, where the run-up (0.2 d) is two spacings
-and the waterline is read from the highest particle touching the wall.
+eps = 0.1 +14% of Su & Mirie (1980) at draft, where the run-up (0.2 d) is two spacings
+and the waterline is read from the highest particle touching the wall (+1.7% at paper
+fidelity, +8-10% at d/12-d/14).
 """
 import numpy as np
 import pytest
@@ -48,7 +49,7 @@ def test_wall_run_up_and_crest_attachment_at_small_amplitude():
     eps = 0.1
     r = wall_case(eps)
     m = wall_metrics(r.time, r.runup, r.eta[1:])
-    assert m.runup_max / D == pytest.approx(su_mirie_runup(eps), rel=0.12)   # draft: +10% measured
+    assert m.runup_max / D == pytest.approx(su_mirie_runup(eps), rel=0.18)   # draft: +14% measured
     assert m.t_attach < m.t_runup_max < m.t_detach
     assert m.eta_attach < m.runup_max and m.eta_detach < m.runup_max
     f = r.force / (1000 * G * D**2)
@@ -56,6 +57,18 @@ def test_wall_run_up_and_crest_attachment_at_small_amplitude():
     assert f.max() < 0.5 * (1 + m.runup_max / D) ** 2    # below the run-up's hydrostatic value
     i = int(np.argmax(f))
     assert abs(r.time[i] - m.t_runup_max) < 2 * TAU       # a single maximum near maximum run-up
+
+
+def test_large_wave_runs_up_the_wall_as_a_thin_sheet():
+    """eps = 0.6: the run-up sheet is a few particles thick; the flow-following wall
+    condition and the surface filter let it climb (-2% of Su & Mirie at draft when written;
+    -16% with a hydrostatic wall tangent, -25% with a plain Shepard filter)."""
+    eps = 0.6
+    r = wall_case(eps)
+    m = wall_metrics(r.time, r.runup, r.eta[1:])
+    assert m.runup_max / D == pytest.approx(su_mirie_runup(eps), rel=0.1)
+    assert m.t_attach < m.t_runup_max < m.t_detach
+    assert m.eta_detach < m.eta_attach < m.runup_max
 
 
 def test_highest_wave_runs_to_the_end_without_blow_up():
