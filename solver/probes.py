@@ -4,7 +4,9 @@ At a gauge the free surface on a vertical line is where the fluid's kernel sum
 sum_b (m_b/rho0) W falls to half its value in the bulk (the 0.5 level of a smoothed step
 sits on the interface), which resolves the surface to a fraction of l0. On a wall's face
 the run-up sheet is often thinner than the kernel, whose sum then never reaches that
-level: the waterline is read from the particles touching the face instead.
+level: the waterline is read from the particle touching the face highest up instead,
+plus its depth below a flat surface of its density (half a spacing on a lattice, less
+for a particle lifted off its neighbours or in a thin sheet).
 """
 import math
 
@@ -60,25 +62,22 @@ def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy):
 
 
 @numba.njit(cache=True)
-def waterline(x, y, n_fluid, face, l0):
-    """Height above the bed of the water touching a wall face at x = face from the seaward
-    side (run-up, paper Fig 2): the highest particle within 1.5 l0 of the face that is
-    joined to the bed through the particles within 3 l0 of it, each less than 2 l0 above
-    the one below (spray thrown off the sheet does not count); the surface is half a
-    spacing above it. NaN when no water touches the face."""
-    near = (x[:n_fluid] > face - 3.0 * l0) & (x[:n_fluid] < face)
-    xs = x[:n_fluid][near]
-    ys = y[:n_fluid][near]
-    order = np.argsort(ys)
+def waterline_particle(x, y, n_fluid, face, l0):
+    """The particle at the waterline on a wall face at x = face, fluid on the seaward side
+    (run-up, paper Fig 2): the highest particle within 1.5 l0 of the face that is joined
+    to the bed through the particles within 3 l0 of it, each less than 2 l0 above the one
+    below (spray thrown off the sheet does not count). -1 when no water touches the face."""
+    near = np.flatnonzero((x[:n_fluid] > face - 3.0 * l0) & (x[:n_fluid] < face))
+    order = near[np.argsort(y[near])]
     below = 0.0
-    top = -1.0
+    top = -1
     for k in order:
-        if ys[k] - below > 2.0 * l0:
+        if y[k] - below > 2.0 * l0:
             break
-        below = ys[k]
-        if xs[k] > face - 1.5 * l0:
-            top = ys[k]
-    return top + 0.5 * l0 if top >= 0.0 else np.nan
+        below = y[k]
+        if x[k] > face - 1.5 * l0:
+            top = k
+    return top
 
 
 def lattice_sum(l0: float, h: float, mass: float, rho0: float) -> float:

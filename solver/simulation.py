@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .particles import LEE_FACE, SEAWARD_FACE, build_particles
-from .probes import face_force, lattice_sum, surface_height, waterline
+from .probes import face_force, lattice_sum, surface_height, waterline_particle
 from .scene import Curtain, Scene, VerticalWall
 from .step import BlowUp, ISPHState
 
@@ -92,6 +92,12 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
     pending_snaps = sorted(float(t) for t in snapshot_times)
     records = {k: [] for k in ("time", "eta", "force", "runup", "energy", "ppe")}
 
+    def runup():
+        k = waterline_particle(state.x, state.y, nf, scene.structure_x, l0)
+        if k < 0:
+            return np.nan
+        return state.y[k] + min(0.5 * l0, max(0.0, float(state.surface_layer.depth(state.rho[k])))) - d
+
     def record(t, its):
         x, y = state.x, state.y
         records["time"].append(t)
@@ -99,7 +105,7 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
                                for xg in gauges])
         records["force"].append(face_force(state.p, particles.face, nf, state.na, l0, SEAWARD_FACE, LEE_FACE)
                                 if has_face else np.nan)
-        records["runup"].append(waterline(x, y, nf, scene.structure_x, l0) - d if has_face else np.nan)
+        records["runup"].append(runup() if has_face else np.nan)
         u2 = state.u[:nf] ** 2 + state.v[:nf] ** 2
         records["energy"].append(float(np.sum(state.m[:nf] * (0.5 * u2 + g * y[:nf]))))
         records["ppe"].append(its)

@@ -50,8 +50,12 @@ class SurfaceLayer:
         self._depth = depth
         self._rho0_g = numerics.rho0 * numerics.gravity
 
+    def depth(self, rho):
+        """Depth below a flat free surface at which a half lattice has density ``rho``."""
+        return np.interp(rho, self._rho, self._depth)
+
     def pressure(self, rho):
-        return self._rho0_g * np.clip(np.interp(rho, self._rho, self._depth), 0.0, None)
+        return self._rho0_g * np.clip(self.depth(rho), 0.0, None)
 
 
 class ISPHState:

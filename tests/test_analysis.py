@@ -92,6 +92,9 @@ def test_force_single_and_double_peaks():
     peaks = force_peaks(t, double)
     assert len(peaks) == 2
     assert peaks[0][0] == pytest.approx(0.8, abs=0.01) and peaks[1][0] == pytest.approx(1.2, abs=0.01)
+    # a record that starts on a settling still-water load: the start is no peak of the wave
+    settling = 0.5 + 0.05 * np.exp(-t / 0.05) + 0.3 * np.exp(-((t - 1) / 0.1) ** 2)
+    assert [round(tp, 2) for tp, _ in force_peaks(t, settling, prominence=0.02)] == [1.0]
 
 
 def test_running_mean_removes_step_noise_and_keeps_the_signal():

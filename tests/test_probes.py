@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from solver.probes import lattice_sum, surface_height, waterline
+from solver.probes import lattice_sum, surface_height, waterline_particle
 
 D, L0 = 0.2, 0.01
 
@@ -32,12 +32,14 @@ def test_waterline_climbs_a_thin_sheet_and_ignores_spray():
     spray_y = sheet_y[-1] + 3 * L0                          # a drop thrown off its tip
     x = np.concatenate([x, np.full(31, face - 0.5 * L0)])
     y = np.concatenate([y, sheet_y, [spray_y]])
-    assert waterline(x, y, x.size, face, L0) == pytest.approx(2.5 * D)
-    # still water: the waterline is the still-water level
+    top = waterline_particle(x, y, x.size, face, L0)
+    assert y[top] == pytest.approx(2.5 * D - 0.5 * L0)
+    # still water: the top row beside the face
     xs, ys = lattice(face, D)
-    assert waterline(xs, ys, xs.size, face, L0) == pytest.approx(D)
+    top = waterline_particle(xs, ys, xs.size, face, L0)
+    assert ys[top] == pytest.approx(D - 0.5 * L0) and xs[top] == pytest.approx(face - 0.5 * L0)
     # no water at the face
-    assert np.isnan(waterline(xs, ys, xs.size, face + 10 * L0, L0))
+    assert waterline_particle(xs, ys, xs.size, face + 10 * L0, L0) == -1
 
 
 def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():

@@ -1,4 +1,7 @@
-"""Still water for 20 tau: the scheme holds hydrostatic balance (issue #2, check 1 and 5)."""
+"""Still water for 20 tau: the scheme holds hydrostatic balance (issue #2, check 1 and 5).
+
+Run at paper fidelity (l0 = d/20; a 1 m tank costs ~30 s): at draft the top particle layer
+jiggles up to 1.9% of sqrt(g d) by 20 tau, above the 1% asked for (0.8% below it)."""
 import numpy as np
 import pytest
 
@@ -10,34 +13,35 @@ TAU = np.sqrt(D / G)
 
 @pytest.fixture(scope="module")
 def still():
-    scene = solver.Scene(depth=D, wave=None, structure=solver.VerticalWall(), length=1.0, fidelity="draft",
+    scene = solver.Scene(depth=D, wave=None, structure=solver.VerticalWall(), length=1.0, fidelity="paper",
                          gauges=(0.5,))
     reports = []
-    result = solver.simulate(scene, 20 * TAU, snapshot_times=(20 * TAU,),
+    result = solver.simulate(scene, 20 * TAU, snapshot_times=tuple(np.arange(16, 21) * TAU),
                              progress=lambda t, T: reports.append(t / T))
     assert len(reports) > 50 and reports[-1] == pytest.approx(1.0)   # progress is reported
     return scene, result
 
 
 def test_still_water_stays_still(still):
-    scene, r = still
-    snap = r.snapshots[-1]
-    speed = np.hypot(snap["u"], snap["v"]) / np.sqrt(G * D)
-    assert np.sqrt(np.mean(speed**2)) < 0.005           # rms speed: 0.25% of sqrt(g d) measured
-    below_surface_layer = snap["y"] < D - 3 * scene.spacing
-    assert speed[below_surface_layer].max() < 0.01      # 0.8% measured
-    assert speed.max() < 0.03                             # the free-surface layer jiggles most: 1.9%
+    _, r = still
+    speed = np.hypot(r.snapshots[-1]["u"], r.snapshots[-1]["v"]) / np.sqrt(G * D)
+    assert np.sqrt(np.mean(speed**2)) < 0.005           # rms speed at 20 tau: 0.18% of sqrt(g d) measured
+    assert speed.max() < 0.01                             # 0.56% measured, in the free-surface layer
     assert np.nanmax(np.abs(r.eta[0])) < 0.02 * D
 
 
 def test_hydrostatic_pressure_and_wall_force(still):
+    """Pressures over the last 4 tau (a single step's field can sit a few per cent off:
+    the density-invariance source makes ISPH pressure noisy from step to step)."""
     scene, r = still
-    snap = r.snapshots[-1]
-    deep = (snap["y"] < 0.5 * D) & (np.abs(snap["x"] - 0.5) < 0.3)
-    hydro = 1000 * G * (D - snap["y"][deep])
-    assert np.mean(snap["p"][deep] / hydro) == pytest.approx(1.0, abs=0.02)
-    # the wall carries the still water's hydrostatic thrust rho g d^2 / 2 (to a spacing)
-    assert r.force[-1] / (0.5 * 1000 * G * D**2) == pytest.approx(1.0, abs=0.1)
+    bed = []
+    for snap in r.snapshots:
+        near_bed = (snap["y"] < 1.5 * scene.spacing) & (np.abs(snap["x"] - 0.5) < 0.3)
+        bed.append(np.mean(snap["p"][near_bed] / (1000 * G * (D - snap["y"][near_bed]))))
+    assert np.mean(bed) == pytest.approx(1.0, abs=0.02)     # 1.005 measured (1.000 but the last, 1.026)
+    # the wall carries the still water's hydrostatic thrust rho g d^2 / 2
+    late = r.time > 16 * TAU
+    assert np.mean(r.force[late]) / (0.5 * 1000 * G * D**2) == pytest.approx(1.0, abs=0.01)  # 0.9986
 
 
 def test_no_particle_crosses_a_wall_and_mass_is_exact(still):

@@ -2,10 +2,11 @@
 
 CI runs these at draft fidelity (l0 = d/10) on shortened flumes; the paper-fidelity
 figures come from benchmarks/validate.py. Measured when written, eps = 0.3 over 20 d:
-celerity -1.4% and crest +3.6% at draft, -0.45% and +2.0% at paper fidelity; run-up at
-eps = 0.1 +14% of Su & Mirie (1980) at draft, where the run-up (0.2 d) is two spacings
-and the waterline is read from the highest particle touching the wall (+1.7% at paper
-fidelity, +8-10% at d/12-d/14).
+celerity -0.3% and crest -4.1% at draft, +0.3% and -0.2% at paper fidelity; run-up at
+eps = 0.1 -1.4% of Su & Mirie (1980) at draft, where the run-up (0.2 d) is two spacings:
+the waterline is the highest particle touching the wall plus its depth below the surface
+read from its density (+14% at draft and +2% to +8% at paper fidelity, by the flume's
+length, with a fixed half spacing).
 """
 import numpy as np
 import pytest
@@ -49,7 +50,7 @@ def test_wall_run_up_and_crest_attachment_at_small_amplitude():
     eps = 0.1
     r = wall_case(eps)
     m = wall_metrics(r.time, r.runup, r.eta[1:])
-    assert m.runup_max / D == pytest.approx(su_mirie_runup(eps), rel=0.18)   # draft: +14% measured
+    assert m.runup_max / D == pytest.approx(su_mirie_runup(eps), rel=0.05)   # draft: -1.4% measured
     assert m.t_attach < m.t_runup_max < m.t_detach
     assert m.eta_attach < m.runup_max and m.eta_detach < m.runup_max
     f = r.force / (1000 * G * D**2)
@@ -61,7 +62,7 @@ def test_wall_run_up_and_crest_attachment_at_small_amplitude():
 
 def test_large_wave_runs_up_the_wall_as_a_thin_sheet():
     """eps = 0.6: the run-up sheet is a few particles thick; the flow-following wall
-    condition and the surface filter let it climb (-2% of Su & Mirie at draft when written;
+    condition and the surface filter let it climb (-5.7% of Su & Mirie at draft when written;
     -16% with a hydrostatic wall tangent, -25% with a plain Shepard filter)."""
     eps = 0.6
     r = wall_case(eps)

@@ -201,13 +201,15 @@ def running_mean(time, values, window: float):
 
 def force_peaks(time, force, prominence: float = 0.05) -> list[tuple[float, float]]:
     """Maxima (time s, force N/m) of a force record, each standing out by at least
-    ``prominence`` times the record's maximum (the paper's single/double peaks, Figs 3, 7, 8)."""
+    ``prominence`` times the record's maximum (the paper's single/double peaks, Figs 3, 7, 8).
+    The record's first and last samples are never maxima: a record starts on the still
+    water's load and may end mid-rise, neither of which is a peak of the wave's load."""
     time = np.asarray(time, float)
     f = np.nan_to_num(np.asarray(force, float))
     if f.size < 3 or f.max() <= 0.0:
         raise RecordTooShort("the force record holds no positive load")
-    idx, _ = find_peaks(np.concatenate([[-np.inf], f, [-np.inf]]), prominence=prominence * f.max())
-    return [(float(time[i - 1]), float(f[i - 1])) for i in idx]
+    idx, _ = find_peaks(f, prominence=prominence * f.max())
+    return [(float(time[i]), float(f[i])) for i in idx]
 
 
 def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, structure_x: float | None) -> dict:
