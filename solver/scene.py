@@ -86,7 +86,7 @@ class Numerics:
                   dP/dn = rho0 u*.n/dt, and along the wall by the particle's pressure
                   gradient of the step before; still water then keeps its hydrostatic
                   balance, and a run-up sheet is not held to it (with grad P = rho0 g on
-                  the tangent, eps = 0.6 ran up 16% short of Su & Mirie at draft; 2% now)
+                  the tangent, eps = 0.6 ran up 16% short of Su & Mirie at draft; 6% now)
     gradient      "symmetric" (paper Eq. 14) or "corrected" (renormalised difference
                   form, exact for linear pressure at the free surface)
     position_update  "centred" (paper Eq. 8) or "projected": r* + dt (u(t+1) - u*), the
@@ -99,7 +99,9 @@ class Numerics:
     surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
                   relaxes to the linear fit of its neighbours' (0 = off, the paper).
                   Without it still water's surface layer jitters up to 3-7% of sqrt(g d)
-                  by 20-30 tau from the wall corners; 2 keeps it under 2%
+                  by 20-30 tau from the wall corners; 2 keeps it under 2% at draft and
+                  0.6% at paper fidelity (1 keeps draft under 0.5% but takes another
+                  1% off a propagating crest over 20 d at draft)
     """
 
     courant: float = 0.1

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from workbench.analysis import (RecordTooShort, celerity, coefficients, crest, force_peaks,
+from workbench.analysis import (RecordTooShort, case_metrics, celerity, coefficients, crest, force_peaks,
                                 long_wave_speed, wall_metrics)
 
 D = 0.2
@@ -46,6 +46,30 @@ def test_coefficients_separate_incident_reflected_and_transmitted():
     assert k.Kt**2 + k.Kr**2 + k.Kd**2 == pytest.approx(1.0, abs=1e-12)
     # energy of a sech^2 pulse at a gauge ~ c h^2 / (k c) ~ h^1.5: the energy coefficients differ
     assert k.Kt_energy == pytest.approx((ht / hi) ** 0.75, abs=0.03)
+
+
+def test_curtain_case_metrics_from_four_gauges():
+    """The curtain scene's gauge layout (x_c - 8d, x_c - 6d | x_c + 10d, x_c + 12d): heights,
+    coefficients, both celerities with sqrt(g (d + H)) beside them, the peak force."""
+    t = np.linspace(0, 14, 7001)
+    hi, hr, ht = 0.06, 0.02, 0.045
+    xc = 4.0
+    gx = np.array([xc - 8 * D, xc - 6 * D, xc + 10 * D, xc + 12 * D])
+    ci, ct = long_wave_speed(D, hi), 0.97 * long_wave_speed(D, ht)   # a slowed transmitted wave
+    t_hit = (xc - 1.0) / ci
+    eta = np.array([pulse(t, x, 1.0, hi, ci) + pulse(t, x, xc, hr, -long_wave_speed(D, hr), t_hit) for x in gx[:2]]
+                   + [pulse(t, x, xc, ht, ct, t_hit) for x in gx[2:]])
+    force = 50.0 * np.exp(-((t - t_hit) / 0.1) ** 2)
+    runup = pulse(t, xc, 1.0, 1.8 * hi, ci)
+    m = case_metrics("curtain", t, gx, eta, force, runup, D, xc)
+    assert m["H_i"] == pytest.approx(hi, rel=5e-3) and m["H_t"] == pytest.approx(ht, rel=5e-3)  # pulses overlap a little
+    assert m["Kt"] == pytest.approx(ht / hi, abs=0.01) and m["Kr"] == pytest.approx(hr / hi, abs=0.01)
+    assert m["celerity"] == pytest.approx(ci, rel=2e-3)
+    assert m["celerity_transmitted"] == pytest.approx(ct, rel=2e-3)
+    assert m["celerity_long_wave"] == pytest.approx(np.sqrt(G * (D + hi)), rel=1e-3)
+    assert m["celerity_long_wave_transmitted"] == pytest.approx(np.sqrt(G * (D + ht)), rel=1e-3)
+    assert m["force_max"] == pytest.approx(50.0, rel=0.02) and m["force_peaks"] == 1
+    assert m["runup_max"] == pytest.approx(1.8 * hi, rel=1e-3)
 
 
 def test_no_structure_transmits_everything():

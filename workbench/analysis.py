@@ -246,4 +246,6 @@ def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, stru
     t_in = out["t_runup_max"]
     out["celerity"] = celerity(time, eta[0], eta[1], gx[0], gx[1], (time[0], t_in), (time[0], t_in))
     out["celerity_transmitted"] = celerity(time, eta[2], eta[3], gx[2], gx[3], (t_in, time[-1]), (t_in, time[-1]))
+    out["celerity_long_wave"] = long_wave_speed(depth, out["H_i"])
+    out["celerity_long_wave_transmitted"] = long_wave_speed(depth, out["H_t"])
     return out

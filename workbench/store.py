@@ -51,6 +51,8 @@ METRIC_ATTRS = {
     "force_peaks": ("1", "number of force maxima standing out by 20% of the maximum (running mean over tau/4)"),
     "celerity": ("m s-1", "celerity of the incident crest between gauges"),
     "celerity_transmitted": ("m s-1", "celerity of the transmitted crest"),
+    "celerity_long_wave": ("m s-1", "sqrt(g (d + H_i)), the reference for the incident celerity (paper Fig 5)"),
+    "celerity_long_wave_transmitted": ("m s-1", "sqrt(g (d + H_t)), the reference for the transmitted celerity"),
     "amplitude_ratio": ("1", "crest height at the last gauge over the first"),
 }
 
