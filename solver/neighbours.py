@@ -3,18 +3,24 @@
 Cells have side ``radius`` (2h plus a small skin), so one table built at the start of a
 step serves every pass of that step, predictor positions included. A curtain's two
 particle groups are mutually invisible, and each is visible only from its own side, so
-fluid on one face never feels the other face's wall or dummies.
+fluid on one face never feels the other face's wall or dummies; nor does it feel the fluid
+on the other face (a pair whose line crosses the curtain above its tip), which would
+otherwise couple the two faces' densities and pressures through the wall.
 """
 import numba
 import numpy as np
 
 
 @numba.njit(cache=True, inline="always")
-def visible(xa, sa, xb, sb, curtain_x):
+def visible(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip):
     """May particles a and b interact? ``s`` is 0, or the side (-1 seaward, +1 lee) of a
-    curtain particle group; a group is seen only from its own side of the curtain."""
+    curtain particle group; a group is seen only from its own side of the curtain, and two
+    others not through the curtain (between its tip and its top: it reaches above any
+    run-up)."""
     if sa == 0 and sb == 0:
-        return True
+        if (xa - curtain_x) * (xb - curtain_x) >= 0.0:
+            return True
+        return ya + (yb - ya) * (curtain_x - xa) / (xb - xa) < curtain_tip
     if sa != 0 and sb != 0:
         return sa == sb
     if sa == 0:
@@ -23,7 +29,7 @@ def visible(xa, sa, xb, sb, curtain_x):
 
 
 @numba.njit(cache=True)
-def build_neighbours(x, y, side, n_active, curtain_x, radius, table):
+def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, radius, table):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
     wall) within ``radius``; returns ``(count, ok)``, ok False when a row overflowed
     (particles clumped together: a blow-up)."""
@@ -60,7 +66,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, radius, table):
                         continue
                     dx = x[a] - x[b]
                     dy = y[a] - y[b]
-                    if dx * dx + dy * dy < r2 and visible(x[a], side[a], x[b], side[b], curtain_x):
+                    if dx * dx + dy * dy < r2 and visible(x[a], y[a], side[a], x[b], y[b], side[b], curtain_x, curtain_tip):
                         if k == max_nb:
                             return count, False
                         table[a, k] = b

@@ -38,6 +38,7 @@ class Particles:
     n_fluid: int
     n_wall: int
     curtain_x: float     # x of the curtain's centre plane (inf when there is none)
+    curtain_tip: float   # y of the curtain's lower edge (inf when there is none)
 
     @property
     def n_active(self) -> int:
@@ -120,10 +121,10 @@ def build_particles(scene: Scene) -> Particles:
     walls.append(("wall", _wall_block([length + 0.5 * l0], ry, vertical, face=rface)))
     walls.append(("dummy", _wall_block(length + 0.5 * l0 + layers, ry, vertical)))
 
-    curtain_x = np.inf
+    curtain_x = curtain_tip = np.inf
     if isinstance(scene.structure, Curtain):
         curtain_x = scene.curtain_x
-        tip = scene.curtain_tip
+        tip = curtain_tip = scene.curtain_tip
         # The tip row faces down as well as sideways.
         for cy, normal in ((np.array([tip + 0.5 * l0]), corner), (np.arange(tip + 1.5 * l0, top_right, l0), vertical)):
             walls.append(("wall", _wall_block([curtain_x - 0.5 * l0], cy, normal, side=-1, face=SEAWARD_FACE)))
@@ -167,4 +168,4 @@ def build_particles(scene: Scene) -> Particles:
     p[nf + nw:] = p[mirror[nf + nw:]]
 
     return Particles(x=x, y=y, u=u, v=v, p=p, m=m, kind=kind, side=side, mirror=mirror, face=face, normal=normal,
-                     n_fluid=nf, n_wall=nw, curtain_x=float(curtain_x))
+                     n_fluid=nf, n_wall=nw, curtain_x=float(curtain_x), curtain_tip=float(curtain_tip))
