@@ -39,11 +39,10 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
     pressure continued by the Neumann condition dP/dn = (rho0/dt) u* . n of the
-    projection along its wall's normal axes and hydrostatically along a vertical wall,
-    P_b = P_a + neumann * sum_normal_axes u*_a (r_b - r_a) + rho0_g (y_a - y_b) [tangent y]
-    (``normal`` masks the axes; neumann = rho0/dt and rho0_g = rho0 g, or both 0 for the
-    homogeneous condition of the paper's dummies); its known part moves to the
-    right-hand side. On tangential axes u* would add a spurious (rho0/dt) u_t dx. Other known neighbours (the free surface) contribute A_ab known_b."""
+    projection along its wall's normal axes and by a's pressure gradient of the step
+    before along the wall (``mirror_jump``; ``normal`` masks the axes; neumann = rho0/dt
+    and tangent = rho0, or both 0 for the homogeneous condition of the paper's dummies);
+    its known part moves to the right-hand side. On tangential axes u* would add a spurious (rho0/dt) u_t dx. Other known neighbours (the free surface) contribute A_ab known_b."""
     indptr = np.zeros(n_unknown + 1, np.int64)
     for a in range(n_active):
         i = unknown[a]
@@ -72,6 +71,9 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
         indices[start] = i
         pos = start + 1
         diag = 0.0
+        # the tangent's pressure gradient is the fluid's; a wall unknown (paper walls) has none
+        gxa = gx[a] if a < gx.size else 0.0
+        gya = gy[a] if a < gy.size else 0.0
         for k in range(count[a]):
             b = table[a, k]
             dx = x[a] - x[b]
@@ -83,7 +85,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
             rs = rho[a] + rho[b]
             coef = -8.0 * m[a] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
             if mirrored[b]:
-                bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gx[a], gy[a], dx, dy, normal[b, 0], normal[b, 1],
+                bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx, dy, normal[b, 0], normal[b, 1],
                                                      neumann, tangent)
                 continue
             diag += coef

@@ -55,7 +55,7 @@ def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():
     m = np.full(n, 1000.0 * L0 * L0)
     h = 2 * L0
     table = np.zeros((n, MAX_NEIGHBOURS), np.int64)
-    count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, 2 * h, table)
+    count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, np.inf, 2 * h, table)
     assert ok
     surface = y > D - 2 * L0
     u, v = 0.3 + 2.0 * x - 1.0 * y, -0.1 + 0.5 * x + 3.0 * y          # linear flow, s^-1
