@@ -42,7 +42,8 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
     projection along its wall's normal axes and by a's pressure gradient of the step
     before along the wall (``mirror_jump``; ``normal`` masks the axes; neumann = rho0/dt
     and tangent = rho0, or both 0 for the homogeneous condition of the paper's dummies);
-    its known part moves to the right-hand side. On tangential axes u* would add a spurious (rho0/dt) u_t dx. Other known neighbours (the free surface) contribute A_ab known_b."""
+    its known part moves to the right-hand side (on tangential axes u* would add a spurious
+    (rho0/dt) u_t dx). Other known neighbours (the free surface) contribute A_ab known_b."""
     indptr = np.zeros(n_unknown + 1, np.int64)
     for a in range(n_active):
         i = unknown[a]

@@ -116,8 +116,9 @@ class ISPHState:
             arr[:nf] = arr[:nf][order]
 
     def _neighbours(self, x, y):
-        p = self.p_
-        self.count, ok = build_neighbours(x, y, self.side, self.na, p.curtain_x, p.curtain_tip, 2.0 * self.h, self.table)
+        parts = self.p_
+        self.count, ok = build_neighbours(x, y, self.side, self.na, parts.curtain_x, parts.curtain_tip, 2.0 * self.h,
+                                          self.table)
         if not ok:
             raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
         self.fresh_table = False

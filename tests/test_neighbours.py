@@ -5,6 +5,7 @@ import numpy as np
 import solver
 from solver.neighbours import build_neighbours
 from solver.particles import build_particles
+from solver.step import MAX_NEIGHBOURS
 
 D = 0.2
 
@@ -17,7 +18,7 @@ def curtain_particles(immersion):
 
 def neighbour_pairs(scene, p):
     radius = 2.0 * scene.numerics.h_over_l0 * scene.spacing
-    table = np.zeros((p.x.size, 160), np.int64)
+    table = np.zeros((p.x.size, MAX_NEIGHBOURS), np.int64)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, radius, table)
     assert ok
     return radius, {(a, int(b)) for a in range(p.n_active) for b in table[a, :count[a]]}
