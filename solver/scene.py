@@ -19,8 +19,18 @@ FLUME_RUN_OUT = 25.0  # depths of flat flume beyond the wave's tail when no stru
 CURTAIN_LEE_ROOM = 10.0  # depths beyond the tail on the lee side of a curtain, length=None
 
 
+class SceneError(ValueError):
+    """A scene value is out of range. ``field`` names it as the solver does (``wave.epsilon``,
+    ``numerics.courant``, ``gauges[2]``), ``value`` is the bad value and ``valid`` says
+    what is allowed, so a caller can name the value in its own terms."""
+
+    def __init__(self, field_name: str, value, valid: str):
+        super().__init__(f"{field_name} = {value!r} is invalid: {valid}")
+        self.field, self.value, self.valid = field_name, value, valid
+
+
 def _fail(field_name: str, value, valid: str):
-    raise ValueError(f"{field_name} = {value!r} is invalid: {valid}")
+    raise SceneError(field_name, value, valid)
 
 
 @dataclass(frozen=True)
@@ -156,6 +166,8 @@ class Numerics:
             _fail("numerics.position_update", self.position_update, 'must be "centred" (paper Eq. 8) or "projected"')
         if not 0.0 < self.ppe_tolerance < 1.0:
             _fail("numerics.ppe_tolerance", self.ppe_tolerance, "must lie in (0, 1)")
+        if not isinstance(self.ppe_max_iterations, int) or not self.ppe_max_iterations >= 1:
+            _fail("numerics.ppe_max_iterations", self.ppe_max_iterations, "must be an integer >= 1")
         if not 0.0 <= self.shifting <= 1.0:
             _fail("numerics.shifting", self.shifting, "must lie in [0, 1]")
         if not self.surface_filter >= 0.0:

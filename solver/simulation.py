@@ -13,7 +13,7 @@ import numpy as np
 
 from .particles import LEE_FACE, SEAWARD_FACE, build_particles
 from .probes import face_force, lattice_sum, surface_height, waterline_particle
-from .scene import Curtain, Scene, VerticalWall
+from .scene import Curtain, Scene, SceneError, VerticalWall
 from .step import BlowUp, ISPHState
 
 __version__ = "0.1.0"
@@ -71,13 +71,14 @@ def _settings(scene: Scene) -> dict:
 def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) -> Result:
     """Run ``scene`` for ``duration`` seconds.
 
-    ``progress(t, duration)`` is called about every 1% of simulated time. Particle
+    ``progress(t, duration)`` is called after every step (it may raise to stop the run:
+    the exception propagates unchanged, nothing is returned). Particle
     snapshots (x, y, u, v, p of the fluid) are taken at the first step at or after each of
     ``snapshot_times``. Raises ``SimulationError`` on NaN, particles leaving the flume,
     PPE divergence, clumping or a collapsing time step.
     """
     if not duration > 0.0:
-        raise ValueError(f"duration = {duration!r} is invalid: must be > 0 s")
+        raise SceneError("duration", duration, "must be > 0 s")
     num = scene.numerics
     d, l0, g = scene.depth, scene.spacing, num.gravity
     tau = np.sqrt(d / g)
@@ -117,7 +118,6 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
     snaps: list = []
     t, steps = 0.0, 0
     record(0.0, 0)
-    next_report = 0.0
     start = _time.perf_counter()
     try:
         while t < duration * (1.0 - 1e-9):
@@ -139,14 +139,11 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
             if xf.min() < x_lo or xf.max() > x_hi or yf.min() < -l0:
                 raise BlowUp("fluid particles left the flume through a wall")
             record(t, info.ppe_iterations)
-            if progress is not None and t >= next_report:
+            if progress is not None:
                 progress(t, duration)
-                next_report = t + 0.01 * duration
     except BlowUp as exc:
         raise SimulationError(str(exc), t, steps) from exc
     wall = _time.perf_counter() - start
-    if progress is not None:
-        progress(t, duration)
 
     eta = np.asarray(records["eta"], float).reshape(len(records["time"]), gauges.size).T
     return Result(

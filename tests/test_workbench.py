@@ -63,7 +63,7 @@ def test_the_shipped_studies_expand_to_the_papers_grids():
     ('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\nepsilon = 0.3\nwidth = 3\n', "[scene] unknown key 'width'"),
     ('[study]\nscene = "pool"\n', "scene = 'pool'"),
     ('[study]\nscene = "flume"\n[scene]\ndepth = "deep"\nepsilon = 0.3\n', "[scene] depth = 'deep': expected float"),
-    ('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\n[grid]\nepsilon = [0.3, 0.9]\n', "wave.epsilon = 0.9"),
+    ('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\n[grid]\nepsilon = [0.3, 0.9]\n', "[grid] epsilon = 0.9"),
     ('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\n[grid]\nepsilon = 0.3\n', "expected a non-empty list"),
     ('[study]\nscene = "curtain"\n[scene]\nepsilon = 0.3\n', "immersion is required"),
 ])

@@ -4,112 +4,192 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from . import store
-from .runner import run_study, select_cases
-from .study import StudyError, estimate_cost, load_study
+from .runner import Interrupted, run_study, select_cases, statuses
+from .study import StudyError, estimate_cost, load_study, parse_study
+from .tables import case_table, format_table
 
 EPILOG = """examples:
-  workbench study curtain_sweep                   run the paper's curtain cases (draft fidelity)
+  workbench study curtain_sweep                   run the paper's curtain cases (draft fidelity), then the report
   workbench study curtain_sweep --fidelity paper  the same at the paper's l0 = d/20
   workbench study wall_reflection --dry-run       list cases, ids, status and estimated cost
   workbench study my_study.toml --jobs 2          a study file anywhere
   workbench study curtain_sweep --scheduler tcp://10.0.0.5:8786   on a Dask cluster
-  workbench status curtain_sweep                  table of cases and their status
-  workbench show 3f2a9c1b0d4e                     one case's record and metrics
+  workbench status curtain_sweep --format csv     table of cases, status and key metrics
+  workbench list                                  the studies in the workspace
+  workbench show 3f2a9c1b                         one case's record and metrics (unique id prefix)
+  workbench report curtain_sweep --out reports/   redraw a study's figures from stored results
 """
+FIDELITIES = ["draft", "paper", "fine"]
 
 
 def _parser() -> argparse.ArgumentParser:
+    ws = argparse.ArgumentParser(add_help=False)
+    ws.add_argument("--workspace", default=argparse.SUPPRESS,
+                    help="workspace folder (default: $WORKBENCH_WORKSPACE or ./workspace)")
     p = argparse.ArgumentParser(prog="workbench", description="ISPH solitary-wave / breakwater study manager",
-                                epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--workspace", help="workspace folder (default: $WORKBENCH_WORKSPACE or ./workspace)")
-    sub = p.add_subparsers(dest="verb", required=True)
-    s = sub.add_parser("study", help="run the missing cases of a study",
-                       description="Run every case of a study that has no result yet, in parallel; "
-                                   "example: workbench study curtain_sweep --jobs 2")
+                                epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter, parents=[ws])
+    sub = p.add_subparsers(dest="verb")
+    s = sub.add_parser("study", parents=[ws], help="run the missing cases of a study, then draw its report",
+                       description="Run every case of a study that has no result yet, in parallel, then write "
+                                   "its report; example: workbench study curtain_sweep --jobs 2")
     s.add_argument("name", help="study name in studies/ (e.g. curtain_sweep) or path to a .toml file")
-    s.add_argument("--fidelity", choices=["draft", "paper", "fine"],
+    s.add_argument("--fidelity", choices=FIDELITIES,
                    help="particle spacing preset d/10, d/20, d/40 (overrides the study file)")
-    s.add_argument("--jobs", type=int, help="cases run at once (default: all cores)")
+    s.add_argument("--jobs", type=int, help="cases run at once, >= 1 (default: all cores)")
     s.add_argument("--scheduler", help="Dask scheduler address: run the cases on that cluster")
     s.add_argument("--retry-failed", action="store_true", help="rerun cases that failed before")
     s.add_argument("--dry-run", action="store_true", help="list cases, ids, status and estimated cost; run nothing")
-    st = sub.add_parser("status", help="table of a study's cases",
-                        description="Table of a study's cases: parameters, status, wall time; "
-                                    "example: workbench status curtain_sweep")
+    s.add_argument("--no-report", action="store_true", help="do not draw the report at the end")
+    s.add_argument("--out", help="report folder (default: reports/<study> under the current directory)")
+    st = sub.add_parser("status", parents=[ws], help="table of a study's cases and key metrics",
+                        description="Table of a study's cases: parameters, status, key metrics, cost; read from "
+                                    "the workspace (no study file needed); example: workbench status curtain_sweep")
     st.add_argument("name")
-    st.add_argument("--fidelity", choices=["draft", "paper", "fine"])
-    sh = sub.add_parser("show", help="one case's record and metrics",
-                        description="Print one case's record and metrics; example: workbench show 3f2a9c1b0d4e")
-    sh.add_argument("case_id")
+    st.add_argument("--fidelity", choices=FIDELITIES)
+    st.add_argument("--format", choices=["table", "csv", "json"], default="table")
+    sub.add_parser("list", parents=[ws], help="the studies in the workspace, with counts by status",
+                   description="The studies in the workspace with their cases counted by status")
+    sh = sub.add_parser("show", parents=[ws], help="one case's record and metrics",
+                        description="Print one case's record and metrics; the id may be a unique prefix; "
+                                    "example: workbench show 3f2a9c1b, or workbench show curtain_sweep 3f2a")
+    sh.add_argument("ids", nargs="+", metavar="[STUDY] CASE_ID")
+    r = sub.add_parser("report", parents=[ws], help="draw a study's figures and summary from stored results",
+                       description="Redraw a study's report (figures, summary.md/csv, animation) from the stored "
+                                   "results; no case is run. Example: workbench report curtain_sweep")
+    r.add_argument("name")
+    r.add_argument("--out", help="output folder (default: reports/<study> under the current directory)")
+    r.add_argument("--fidelity", choices=FIDELITIES, help="the cases of this fidelity (default: the last run's)")
     return p
 
 
-def _table(root, study):
-    keys = list(study.grid)
-    header = ["case_id", *keys, "status", "wall_s", "particles", "note"]
-    rows = []
+def _stored_study(root: Path, name: str, fidelity: str | None):
+    """The study as last run in the workspace (its saved file), else the study file."""
+    saved = store.saved_study(root, Path(name).stem if name.endswith(".toml") else name)
+    if saved is not None:
+        return parse_study(saved["text"], root / saved["name"] / "study.json", fidelity or saved["fidelity"])
+    return load_study(name, fidelity)
+
+
+def _dry_run(root, study, retry_failed) -> int:
+    todo = {c.case_id for c in select_cases(root, study, retry_failed)}
+    print(format_table(case_table(root, study)))
+    total = 0.0
     for case in study.cases:
-        status = store.case_status(root, study.name, case.case_id)
-        rec = store.read_json(store.case_dir(root, study.name, case.case_id) / "record.json") or {}
-        note = rec.get("reason", "") if status == "failed" else (rec.get("metrics_error") or "")
-        rows.append([case.case_id, *[f"{case.grid_point[k]:g}" if isinstance(case.grid_point[k], float)
-                                     else str(case.grid_point[k]) for k in keys], status,
-                     f"{rec['wall_seconds']:.1f}" if "wall_seconds" in rec else "-",
-                     str(rec.get("n_particles", "-")), note[:70]])
-    widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
-    return "\n".join("  ".join(str(c).ljust(w) for c, w in zip(r, widths)) for r in [header, *rows])
+        cost = estimate_cost(case)
+        if case.case_id in todo:
+            total += cost["core_seconds"]
+        print(f"{case.case_id}: ~{cost['particles']} particles, ~{cost['steps']} steps, "
+              f"~{cost['core_seconds'] / 60:.1f} core-minutes")
+    print(f"{len(todo)} of {len(study.cases)} cases to run, ~{total / 60:.1f} core-minutes in all")
+    return 0
+
+
+def _report(root, study, out) -> None:
+    from .report import write_report  # matplotlib only when drawing
+    folder = Path(out) if out else Path("reports") / study.name
+    written = write_report(root, study, folder)
+    print(f"report: {folder} ({len(written)} files)")
+
+
+def _study(args, root) -> int:
+    if args.jobs is not None and args.jobs < 1:
+        raise StudyError(f"--jobs {args.jobs}: must be >= 1 (cases run at once)")
+    study = load_study(args.name, args.fidelity)
+    if args.dry_run:
+        return _dry_run(root, study, args.retry_failed)
+    print(f"[{study.name}] {len(study.cases)} cases at {study.fidelity} fidelity, workspace {root / study.name}",
+          file=sys.stderr)
+    records = run_study(study, root, jobs=args.jobs, scheduler=args.scheduler, retry_failed=args.retry_failed)
+    for r in records:
+        if r["status"] == "failed":
+            print(f"case {r['case_id']} failed: {r['reason']}", file=sys.stderr)
+    print(format_table(case_table(root, study)))
+    print(f"summary: {root / study.name / 'summary.nc'}")
+    if not args.no_report:
+        _report(root, study, args.out)
+    if study.fidelity == "draft":
+        print(f"(draft fidelity, l0 = d/10; for the paper's l0 = d/20: workbench study {args.name} --fidelity paper)")
+    failed = sum(s == "failed" for s in statuses(root, study).values())
+    if failed:
+        print(f"{failed} of {len(study.cases)} cases failed: see workbench status {study.name}; rerun them with "
+              f"workbench study {args.name} --retry-failed", file=sys.stderr)
+    return 1 if failed else 0
+
+
+def _show(root, ids) -> int:
+    if len(ids) > 2:
+        print("workbench: show takes CASE_ID or STUDY CASE_ID", file=sys.stderr)
+        return 2
+    study, prefix = (ids[0], ids[1]) if len(ids) == 2 else ("*", ids[0])
+    hits = sorted(root.glob(f"{study}/cases/{prefix}*/record.json"))
+    if len(hits) != 1:
+        where = f"study {study!r} of " if study != "*" else ""
+        if not hits:
+            print(f"workbench: no case {prefix!r} in {where}workspace {root}", file=sys.stderr)
+        else:
+            names = ", ".join(f"{h.parts[-4]}/{h.parts[-2]}" for h in hits[:20])
+            print(f"workbench: {prefix!r} matches {len(hits)} cases in {where}workspace {root}: {names}"
+                  f"{' ...' if len(hits) > 20 else ''}; give a longer prefix (or STUDY CASE_ID)", file=sys.stderr)
+        return 2
+    rec = store.read_json(hits[0])
+    if rec.get("status") == "done":
+        rec.pop("traceback", None)
+    print(json.dumps(rec, indent=2, sort_keys=True))
+    return 0
+
+
+def _list(root) -> int:
+    folders = sorted(p for p in root.glob("*") if (p / "cases").is_dir() or (p / "study.json").is_file())
+    if not folders:
+        print(f"no studies in workspace {root}")
+        return 0
+    for folder in folders:
+        try:
+            counts: dict = {}
+            for s in statuses(root, _stored_study(root, folder.name, None)).values():
+                counts[s] = counts.get(s, 0) + 1
+            text = ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
+        except StudyError:
+            text = f"{len(list(folder.glob('cases/*/result.nc')))} results (no study file saved)"
+        print(f"{folder.name}: {text}")
+    return 0
 
 
 def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
-    root = store.workspace_root(args.workspace)
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.verb is None:
+        parser.print_help()
+        return 0
+    root = store.workspace_root(getattr(args, "workspace", None))
     try:
         if args.verb == "study":
-            study = load_study(args.name, args.fidelity)
-            if args.dry_run:
-                todo = {c.case_id for c in select_cases(root, study, args.retry_failed)}
-                print(_table(root, study))
-                total = 0.0
-                for case in study.cases:
-                    cost = estimate_cost(case)
-                    if case.case_id in todo:
-                        total += cost["core_seconds"]
-                    print(f"{case.case_id}: ~{cost['particles']} particles, ~{cost['steps']} steps, "
-                          f"~{cost['core_seconds'] / 60:.1f} core-minutes")
-                print(f"{len(todo)} of {len(study.cases)} cases to run, ~{total / 60:.1f} core-minutes in all")
-                return 0
-            fid = study.cases[0].values.get("fidelity") if study.cases else None
-            print(f"[{study.name}] {len(study.cases)} cases at {fid} fidelity, workspace {root / study.name}",
-                  file=sys.stderr)
-            records = run_study(study, root, jobs=args.jobs, scheduler=args.scheduler,
-                                retry_failed=args.retry_failed)
-            failed = [r for r in records if r["status"] == "failed"]
-            for r in failed:
-                print(f"case {r['case_id']} failed: {r['reason']}", file=sys.stderr)
-            print(_table(root, study))
-            print(f"summary: {root / study.name / 'summary.nc'}")
-            if fid == "draft":
-                print(f"(draft fidelity, l0 = d/10; for the paper's l0 = d/20: "
-                      f"workbench study {args.name} --fidelity paper)")
-            return 1 if failed else 0
+            return _study(args, root)
         if args.verb == "status":
-            study = load_study(args.name, args.fidelity)
-            print(_table(root, study))
+            frame = case_table(root, _stored_study(root, args.name, args.fidelity))
+            if args.format == "csv":
+                print(frame.to_csv(index=False), end="")
+            elif args.format == "json":
+                print(frame.to_json(orient="records", indent=2))
+            else:
+                print(format_table(frame))
             return 0
+        if args.verb == "list":
+            return _list(root)
         if args.verb == "show":
-            hits = list(root.glob(f"*/cases/{args.case_id}*/record.json"))
-            if not hits:
-                print(f"workbench: no case {args.case_id!r} in workspace {root}", file=sys.stderr)
-                return 2
-            rec = store.read_json(hits[0])
-            rec.pop("traceback", None) if rec.get("status") == "done" else None
-            print(json.dumps(rec, indent=2, sort_keys=True))
+            return _show(root, args.ids)
+        if args.verb == "report":
+            _report(root, _stored_study(root, args.name, args.fidelity), args.out)
             return 0
     except StudyError as exc:
         print(f"workbench: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as exc:
+        print(f"workbench: {exc}", file=sys.stderr)
+        return 130
     except RuntimeError as exc:
         print(f"workbench: {exc}", file=sys.stderr)
         return 3

@@ -1,17 +1,23 @@
-"""Run a study's missing cases with joblib (loky locally, Dask for clusters).
+"""Run a study's missing cases: in this process (one job), on joblib's loky workers
+(several jobs), or on a Dask cluster.
 
 One failing case is recorded as failed with its reason and traceback; the others go on.
 Results stream back as cases finish; a kill loses at most the cases in flight, because
-every file is written atomically and completion is read from the files present.
+every file is written atomically and completion is read from the files present. Ctrl-C
+or SIGTERM stops the whole run: the cases in flight are recorded as interrupted and a
+rerun redoes them. A case already finished in another study of the same workspace (same
+state point, hence same id) is copied, not recomputed.
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import shutil
+import signal
 import sys
 import threading
 import time as _time
 import traceback
-from contextlib import nullcontext
 from pathlib import Path
 
 import joblib
@@ -23,32 +29,51 @@ from solver.scene import Curtain, VerticalWall
 
 from . import store
 from .analysis import RecordTooShort, case_metrics
-from .study import Case, Study
+from .study import KEY_UNITS, Case, Study, estimate_cost
 
 PROGRESS_FILE = "progress.json"
+SNAPSHOT_FILE = "snapshots.nc"
+CASE_FILES = ("statepoint.json", "record.json", SNAPSHOT_FILE, "result.nc")  # result last: it marks done
 
 
-def run_case(case: Case, root: str) -> dict:
-    """Run one case and store it. Never raises for a failing case: returns its record."""
+class Interrupted(Exception):
+    """Ctrl-C or SIGTERM stopped the run; the cases in flight are recorded as interrupted."""
+
+
+_STOP = threading.Event()  # set by the signal handler while this process runs a case itself
+
+
+def run_case(case: Case, root: str, in_worker: bool = False) -> dict:
+    """Run one case and store it. Never raises for a failing case: returns its record.
+    Raises ``Interrupted`` (after recording the case as interrupted) when the run is
+    stopped. A worker process (``in_worker``) ignores SIGINT: its parent stops it."""
+    if in_worker and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     root = Path(root)
     folder = store.case_dir(root, case.study, case.case_id)
     store.write_json(folder / "statepoint.json", {"kind": case.kind, **case.values})
     record = {"case_id": case.case_id, "study": case.study, "status": "running", "start": store.now(),
-              "grid_point": case.grid_point, "provenance": store.provenance()}
+              "grid_point": case.grid_point, "pid": os.getpid(), "provenance": store.provenance()}
     store.write_json(folder / "record.json", record)
     progress_path = folder / PROGRESS_FILE
+    start = _time.perf_counter()
     last = [0.0]
 
     def progress(t, duration):
+        if _STOP.is_set():
+            raise Interrupted("stopped by Ctrl-C or SIGTERM")
         stamp = _time.monotonic()
         if stamp - last[0] > 1.0 or t >= duration:
             last[0] = stamp
-            store.write_json(progress_path, {"t": t, "duration": duration})
+            store.write_json(progress_path, {"t": t, "duration": duration, "wall": _time.perf_counter() - start})
 
-    start = _time.perf_counter()
     try:
         scene = case.scene()
-        result = solver.simulate(scene, case.duration, progress=progress)
+        snapshot_times = ()
+        if case.snapshot_interval > 0.0:
+            tau = np.sqrt(scene.depth / scene.numerics.gravity)
+            snapshot_times = np.arange(0.0, case.duration, case.snapshot_interval * tau)
+        result = solver.simulate(scene, case.duration, progress=progress, snapshot_times=snapshot_times)
         sx = scene.structure_x if isinstance(scene.structure, (VerticalWall, Curtain)) else None
         x_structure = scene.curtain_x if isinstance(scene.structure, Curtain) else sx
         try:
@@ -62,22 +87,32 @@ def run_case(case: Case, root: str) -> dict:
                       n_particles=result.n_particles, n_fluid=result.n_fluid, n_steps=result.n_steps,
                       solver_seconds=result.wall_seconds, us_per_particle_step=result.us_per_particle_step,
                       l0=scene.spacing, metrics=metrics)
+        if len(snapshot_times):
+            store.write_snapshots(folder / SNAPSHOT_FILE, store.snapshot_dataset(case, result, scene.depth))
         store.write_result(folder / "result.nc", store.result_dataset(case, result, metrics, record))
+    except Interrupted as exc:
+        record.update(status="interrupted", end=store.now(), wall_seconds=_time.perf_counter() - start,
+                      reason=str(exc))
+        store.write_json(folder / "record.json", record)
+        progress_path.unlink(missing_ok=True)
+        raise
     except Exception as exc:  # recorded, never fatal for the study
         record.update(status="failed", end=store.now(), wall_seconds=_time.perf_counter() - start,
                       reason=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
     store.write_json(folder / "record.json", record)
-    if progress_path.exists():
-        progress_path.unlink()
+    progress_path.unlink(missing_ok=True)
     return record
 
 
 class ProgressBar:
-    """One line on stderr: cases done / total, failures, and the running cases' simulated time."""
+    """One line on stderr: cases done / total, failures, the running cases' simulated time
+    and an ETA from the work done so far (cases weighted by their estimated cost)."""
 
     def __init__(self, root: Path, study: Study, todo: list, out=None):
         self.root, self.study, self.todo, self.out = root, study, todo, out or sys.stderr
         self.done = self.failed = 0
+        self.finished_ids: set = set()
+        self.cost = {c.case_id: estimate_cost(c)["core_seconds"] for c in todo}
         self.started = _time.monotonic()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True)
@@ -96,18 +131,25 @@ class ProgressBar:
             self.done += 1
         else:
             self.failed += 1
+        self.finished_ids.add(record["case_id"])
         self.draw()
 
     def draw(self, final=False):
         running = []
+        work = sum(self.cost[c] for c in self.finished_ids)
         for case in self.todo:
+            if case.case_id in self.finished_ids:
+                continue
             p = store.read_json(store.case_dir(self.root, self.study.name, case.case_id) / PROGRESS_FILE)
             if p:
                 running.append(f"{case.case_id[:6]} {p['t']:.2f}/{p['duration']:.2f} s")
+                work += self.cost[case.case_id] * p["t"] / p["duration"]
         n = len(self.todo)
         elapsed = _time.monotonic() - self.started
+        total = sum(self.cost.values())
+        eta = f", ETA {(total - work) * elapsed / work / 60:.1f} min" if work > 0.0 and not final else ""
         line = (f"[{self.study.name}] {self.done + self.failed}/{n} cases"
-                f"{f' ({self.failed} failed)' if self.failed else ''}, {elapsed:.0f} s"
+                f"{f' ({self.failed} failed)' if self.failed else ''}, {elapsed:.0f} s{eta}"
                 + (f" | running: {', '.join(running)}" if running and not final else ""))
         end = "\n" if final or not self.out.isatty() else ""
         print(("\r" if self.out.isatty() else "") + line[:200].ljust(80 if self.out.isatty() else 0),
@@ -118,74 +160,216 @@ class ProgressBar:
             self.draw()
 
 
+def statuses(root: Path, study: Study) -> dict:
+    """case id -> derived status (``store.case_status``)."""
+    return {c.case_id: store.case_status(root, study.name, c.case_id, c.snapshot_interval > 0.0)
+            for c in study.cases}
+
+
 def select_cases(root: Path, study: Study, retry_failed: bool) -> list:
-    statuses = {c.case_id: store.case_status(root, study.name, c.case_id) for c in study.cases}
-    wanted = {"pending", "failed"} if retry_failed else {"pending"}
-    return [c for c in study.cases if statuses[c.case_id] in wanted]
+    wanted = {"pending", "interrupted", "failed"} if retry_failed else {"pending", "interrupted"}
+    status = statuses(root, study)
+    return [c for c in study.cases if status[c.case_id] in wanted]
+
+
+def _settle_stale(root: Path, study: Study):
+    """Under the lock no case can be running: a record that says so, and any progress
+    file, is left over from a killed run."""
+    for case in study.cases:
+        folder = store.case_dir(root, study.name, case.case_id)
+        (folder / PROGRESS_FILE).unlink(missing_ok=True)
+        rec = store.read_json(folder / "record.json")
+        if rec and rec.get("status") == "running":
+            rec.update(status="interrupted", reason="the run that held this case was killed")
+            store.write_json(folder / "record.json", rec)
+
+
+def _reuse(root: Path, study: Study, todo: list) -> list:
+    """Copy cases finished in other studies of the workspace; returns the cases left to run."""
+    left = []
+    for case in todo:
+        needs = case.snapshot_interval > 0.0
+        twins = [p.parent for p in root.glob(f"*/cases/{case.case_id}/result.nc")
+                 if p.parts[-4] != study.name and (not needs or (p.parent / SNAPSHOT_FILE).is_file())]
+        if not twins:
+            left.append(case)
+            continue
+        folder = store.case_dir(root, study.name, case.case_id)
+        folder.mkdir(parents=True, exist_ok=True)
+        for name in CASE_FILES[:-1]:
+            if (twins[0] / name).is_file():
+                shutil.copy2(twins[0] / name, folder / name)
+        rec = store.read_json(folder / "record.json") or {}
+        rec.update(study=study.name, grid_point=case.grid_point, reused_from=str(twins[0].relative_to(root)))
+        store.write_json(folder / "record.json", rec)
+        tmp = folder / ".result.nc.copy"
+        shutil.copy2(twins[0] / "result.nc", tmp)
+        os.replace(tmp, folder / "result.nc")
+    return left
+
+
+@contextlib.contextmanager
+def _stop_on_signals(in_process: bool):
+    """SIGINT and SIGTERM stop the run. A case running in this process stops at its next
+    step (the handler only sets a flag: an exception raised inside a numba call would
+    surface as a SystemError); otherwise the main thread, waiting on workers, is
+    interrupted at once and the workers are terminated."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    _STOP.clear()
+
+    def handler(signum, frame):
+        _STOP.set()
+        if not in_process:
+            raise KeyboardInterrupt
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        _STOP.clear()
+
+
+def _on_dask(todo: list, root: Path, scheduler: str):
+    """Submit every case to the cluster (whatever its thread count) and yield records."""
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:
+        raise RuntimeError("--scheduler needs Dask: pip install -e '.[cluster]'") from None
+    try:
+        client = Client(scheduler, timeout="10s")
+    except Exception as exc:  # OSError, TimeoutError, ValueError for a malformed address
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RuntimeError(f"cannot reach the Dask scheduler at {scheduler!r}: {first}") from None
+    futures = []
+    try:
+        seen = client.run(os.path.isdir, str(root))
+        if not seen:
+            raise RuntimeError(f"the Dask cluster at {scheduler} has no workers")
+        blind = sorted(w for w, ok in seen.items() if not ok)
+        if blind:
+            raise RuntimeError(f"Dask workers {', '.join(blind)} cannot see the workspace {root}: workers must "
+                               f"share its filesystem (and have sph-workbench installed)")
+        futures = [client.submit(run_case, c, str(root), True, pure=False, key=f"{c.study}-{c.case_id}")
+                   for c in todo]
+        for future in as_completed(futures):
+            yield future.result()
+    finally:
+        client.cancel(futures)
+        client.close()
+
+
+def _execute(todo: list, root: Path, n_jobs: int, scheduler: str | None):
+    if scheduler:
+        yield from _on_dask(todo, root, scheduler)
+    elif n_jobs == 1:
+        for case in todo:
+            yield run_case(case, str(root))
+    else:
+        parallel = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+        yield from parallel(joblib.delayed(run_case)(c, str(root), True) for c in todo)
 
 
 def run_study(study: Study, root: Path, jobs: int | None = None, scheduler: str | None = None,
               retry_failed: bool = False, out=None) -> list:
     """Run the cases not yet done (and the failed ones with ``retry_failed``), stream
-    their records back, then rebuild summary.nc. Returns the records of this run."""
+    their records back, then rebuild summary.nc. Returns the records of this run; raises
+    ``Interrupted`` when a signal stopped it."""
     out = out or sys.stderr
+    if jobs is not None and jobs < 1:
+        raise ValueError(f"jobs = {jobs!r} is invalid: must be >= 1")
     with store.StudyLock(root, study.name):
+        _settle_stale(root, study)
+        store.save_study(root, study)
         todo = select_cases(root, study, retry_failed)
+        left = _reuse(root, study, todo)
+        if len(left) < len(todo):
+            print(f"[{study.name}] {len(todo) - len(left)} cases reused from other studies of this workspace "
+                  f"(same state point)", file=out)
+        todo = left
         if not todo:
-            print(f"[{study.name}] all {len(study.cases)} cases are already done; nothing to run "
-                  f"(delete a case's result.nc to rerun it, or use --retry-failed for failed ones)", file=out)
+            failed = sum(s == "failed" for s in statuses(root, study).values())
+            note = (f"; {failed} of them failed: rerun those with --retry-failed" if failed else "")
+            print(f"[{study.name}] nothing to run: all {len(study.cases)} cases have been run{note}", file=out)
             write_summary(root, study)
             return []
-        n_jobs = jobs or os.cpu_count() or 1
-        context = nullcontext()
-        client = None
-        if scheduler:
-            from dask.distributed import Client  # optional dependency: the "cluster" extra
-            client = Client(scheduler)
-            context = joblib.parallel_config(backend="dask")
-            n_jobs = -1
+        n_jobs = min(jobs or os.cpu_count() or 1, len(todo))
         records = []
         try:
-            with context, ProgressBar(root, study, todo, out) as bar:
-                parallel = joblib.Parallel(n_jobs=min(n_jobs, len(todo)) if n_jobs > 0 else n_jobs,
-                                           return_as="generator_unordered")
-                for record in parallel(joblib.delayed(run_case)(c, str(root)) for c in todo):
+            with _stop_on_signals(in_process=n_jobs == 1 and not scheduler), \
+                    ProgressBar(root, study, todo, out) as bar:
+                for record in _execute(todo, root, n_jobs, scheduler):
                     records.append(record)
                     bar.finished(record)
+        except (KeyboardInterrupt, Interrupted):
+            stopped = _mark_interrupted(root, study, todo, records)
+            raise Interrupted(f"run of study {study.name} stopped: {stopped} cases in flight recorded as "
+                              f"interrupted; rerun the same command to redo them") from None
         finally:
-            if client is not None:
-                client.close()
             write_summary(root, study)
         return records
 
 
+def _mark_interrupted(root: Path, study: Study, todo: list, records: list) -> int:
+    finished = {r["case_id"] for r in records}
+    n = 0
+    for case in todo:
+        if case.case_id in finished:
+            continue
+        path = store.case_dir(root, study.name, case.case_id) / "record.json"
+        rec = store.read_json(path)
+        if rec and rec.get("status") in ("running", "interrupted"):
+            rec.update(status="interrupted", end=rec.get("end") or store.now(),
+                       reason=rec.get("reason") or "stopped by Ctrl-C or SIGTERM")
+            store.write_json(path, rec)
+            (path.parent / PROGRESS_FILE).unlink(missing_ok=True)
+            n += 1
+    return n
+
+
 def write_summary(root: Path, study: Study) -> Path | None:
-    """summary.nc: every finished case's metrics on the grid's dimensions (NaN where a
-    case is missing), rebuilt from the stored results."""
+    """summary.nc: every case's status and id, and the finished cases' metrics, on the
+    grid's dimensions (NaN where a case has no result); the values fixed in [scene] as
+    scalar coordinates; the study file's text as an attribute."""
     dims = list(study.grid)
-    coords = {k: study.grid[k] for k in dims}
-    shape = tuple(len(v) for v in coords.values())
-    data: dict = {}
-    attrs: dict = {}
+    shape = tuple(len(v) for v in study.grid.values())
+    data: dict = {"case_id": np.full(shape, "", object), "status": np.full(shape, "", object)}
+    attrs: dict = {"case_id": {"long_name": "case id (md5 of the state point)"},
+                   "status": {"long_name": "case status: done, failed, interrupted or pending"}}
+    status = statuses(root, study)
     for case in study.cases:
+        index = tuple(study.grid[k].index(case.grid_point[k]) for k in dims)
+        data["case_id"][index] = case.case_id
+        data["status"][index] = status[case.case_id]
         ds = store.open_result(store.case_dir(root, study.name, case.case_id) / "result.nc")
         if ds is None:
             continue
-        index = tuple(study.grid[k].index(case.grid_point[k]) for k in dims)
         for name in store.METRIC_ATTRS:
             if name in ds:
-                arr = data.setdefault(name, np.full(shape, np.nan))
-                arr[index] = float(ds[name])
+                data.setdefault(name, np.full(shape, np.nan))[index] = float(ds[name])
                 attrs[name] = dict(ds[name].attrs)
-        for name in ("n_particles", "wall_seconds"):
+        for name in ("n_particles", "n_steps", "wall_seconds"):
             data.setdefault(name, np.full(shape, np.nan))[index] = float(ds.attrs[name])
     attrs["n_particles"] = {"units": "1", "long_name": "particles in the case"}
+    attrs["n_steps"] = {"units": "1", "long_name": "time steps of the case"}
     attrs["wall_seconds"] = {"units": "s", "long_name": "solver wall time of the case"}
-    summary = xr.Dataset({k: (dims, v, attrs[k]) for k, v in data.items()},
-                         coords={k: (k, np.asarray(v), {"long_name": k}) for k, v in coords.items()})
+
+    def coord_attrs(k):
+        unit = KEY_UNITS.get(k)
+        return {"long_name": k, **({"units": unit} if unit else {})}
+
+    coords = {k: (k, np.asarray(v), coord_attrs(k)) for k, v in study.grid.items()}
+    for k, v in (study.cases[0].values.items() if study.cases else ()):
+        same = all(c.values.get(k) == v for c in study.cases)
+        if same and k not in study.grid and isinstance(v, (int, float, str)) and not isinstance(v, bool):
+            coords[k] = ((), v, coord_attrs(k))
+    summary = xr.Dataset({k: (dims, v, attrs[k]) for k, v in data.items() if k in attrs}, coords=coords)
     summary.attrs = {"Conventions": "CF-1.10", "title": f"summary of study {study.name}",
                      "source": f"sph-workbench {solver.__version__}", "history": f"{store.now()}: rebuilt",
-                     "study_file": str(study.path)}
+                     "study_file": str(study.path), "study_file_content": study.text}
     path = root / study.name / "summary.nc"
     store.write_result(path, summary)
     return path

@@ -6,9 +6,16 @@
     <workspace>/<study>/summary.nc                         metrics on the grid
     <workspace>/<study>/.lock                              held while a run is on
 
-A case is done when its result.nc opens; failed when its record says so and no result
-exists; otherwise pending. Every file is written to a temporary file in the same folder
-and renamed, so no half-written file ever exists.
+    <workspace>/<study>/cases/<case_id>/snapshots.nc     particle fields, only for the
+                                                          cases a report figure shows
+    <workspace>/<study>/study.json                         the study file's text and the
+                                                          fidelity of the last run
+
+A case's status is derived from the files present: done when its result.nc (and, where
+the report needs them, its snapshots.nc) exists; failed or interrupted when its record
+says so; running only while its record says so and a live run holds the study's lock (a
+killed run's cases read as interrupted); otherwise pending. Every file is written to a
+temporary file in the same folder and renamed, so no half-written file ever exists.
 """
 from __future__ import annotations
 
@@ -121,13 +128,28 @@ def now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
-def case_status(root: Path, study: str, cid: str) -> str:
+def save_study(root: Path, study):
+    """Keep the study file's text and the fidelity it ran at beside its cases, so that
+    status and report work from the workspace alone."""
+    write_json(root / study.name / "study.json", {"name": study.name, "file": str(study.path), "text": study.text,
+                                                  "fidelity": study.fidelity, "saved": now()})
+
+
+def saved_study(root: Path, name: str) -> dict | None:
+    return read_json(root / name / "study.json")
+
+
+def case_status(root: Path, study: str, cid: str, snapshots: bool = False) -> str:
+    """done | failed | interrupted | running | pending, from the files present (module doc)."""
     d = case_dir(root, study, cid)
-    if (d / "result.nc").is_file():
+    if (d / "result.nc").is_file() and (not snapshots or (d / "snapshots.nc").is_file()):
         return "done"
     rec = read_json(d / "record.json")
-    if rec and rec.get("status") == "failed":
-        return "failed"
+    status = rec.get("status") if rec else None
+    if status == "running":
+        return "running" if StudyLock.held(root, study) else "interrupted"
+    if status in ("failed", "interrupted"):
+        return status
     return "pending"
 
 
@@ -151,7 +173,9 @@ def result_dataset(case, result, metrics: dict, record: dict) -> xr.Dataset:
                                {"units": "1", "long_name": "preconditioned CG iterations of the step"}),
         },
         coords={
-            "time": ("time", result.time, {"units": "s", "long_name": "time since the start", "standard_name": "time"}),
+            # time is a plain coordinate in seconds: a simulation has no calendar epoch, and
+            # "seconds since <date>" would make xarray decode it to datetimes nobody wants
+            "time": ("time", result.time, {"units": "s", "long_name": "simulated time since the start of the run"}),
             "gauge": ("gauge", np.arange(gauges.size, dtype=np.int32), {"long_name": "gauge index", "units": "1"}),
             "x_gauge": ("gauge", gauges, {"units": "m", "long_name": "gauge distance from the flume's left end"}),
             "epsilon": ((), float(v["epsilon"]), {"units": "1", "long_name": "incident amplitude a/d"}),
@@ -185,7 +209,36 @@ def result_dataset(case, result, metrics: dict, record: dict) -> xr.Dataset:
 
 
 def write_result(path: Path, ds: xr.Dataset):
-    _atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"))
+    """Atomic netCDF write; coordinates carry no _FillValue (CF 2.5.1)."""
+    encoding = {name: {"_FillValue": None} for name in ds.coords if ds[name].dtype.kind == "f"}
+    _atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding))
+
+
+def snapshot_dataset(case, result, depth: float) -> xr.Dataset:
+    """The fluid particles' positions and pressure at each snapshot, float32 (a report's
+    particle figure and animation read them)."""
+    snaps = result.snapshots
+    def stack(k):
+        return np.asarray([s[k] for s in snaps], np.float32)
+    ds = xr.Dataset(
+        data_vars={
+            "x": (("frame", "particle"), stack("x"), {"units": "m", "long_name": "particle x from the flume's left end"}),
+            "y": (("frame", "particle"), stack("y"), {"units": "m", "long_name": "particle height above the bed"}),
+            "p": (("frame", "particle"), stack("p"), {"units": "Pa", "long_name": "particle pressure"}),
+        },
+        coords={"time": ("frame", np.asarray([s["time"] for s in snaps], float),
+                         {"units": "s", "long_name": "simulated time of the snapshot"})},
+        attrs={"Conventions": "CF-1.10", "title": f"particle snapshots of case {case.case_id} of study {case.study}",
+               "case_id": case.case_id, "depth": float(depth),
+               "settings": json.dumps(result.settings, sort_keys=True, default=str)},
+    )
+    return ds
+
+
+def write_snapshots(path: Path, ds: xr.Dataset):
+    enc = {k: {"zlib": True, "complevel": 4} for k in ds.data_vars}
+    enc.update({k: {"_FillValue": None} for k in ds.coords})
+    _atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", encoding=enc))
 
 
 def open_result(path: Path) -> xr.Dataset | None:
@@ -202,6 +255,20 @@ class StudyLock:
     def __init__(self, root: Path, study: str):
         self.path = root / study / ".lock"
         self.fh = None
+
+    @staticmethod
+    def held(root: Path, study: str) -> bool:
+        """Whether a live run (this process included) holds the study's lock."""
+        path = root / study / ".lock"
+        if not path.is_file():
+            return False
+        with open(path, "a+") as fh:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return True
+            fcntl.flock(fh, fcntl.LOCK_UN)
+        return False
 
     def __enter__(self):
         self.path.parent.mkdir(parents=True, exist_ok=True)

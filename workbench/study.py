@@ -9,6 +9,9 @@ A study answers one scientific question. Its file holds
     [numerics]  optional solver settings (fields of ``solver.Numerics``)
     [grid]      lists that are crossed into cases; keys are scene or numerics keys, or
                 fidelity
+    [report]    optional: ``snapshots`` and ``animate`` pick one case each (a table of
+                grid values) whose particle field is stored every ``snapshot_interval``
+                tau for the report's particle figure and animation
 
 Everything is checked before anything runs; errors name the file, the key, the value
 and what is allowed. A case's id is the hash of its canonical state point (every value
@@ -20,22 +23,33 @@ import hashlib
 import itertools
 import json
 import tomllib
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
 
 import solver
-from solver.scene import FIDELITY_DEPTH_FRACTION
+from solver.scene import FIDELITY_DEPTH_FRACTION, SceneError
 from solver.waves import exact_solitary_wave
 
 STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
 KINDS = ("wall", "curtain", "flume")
+SECTIONS = ("study", "scene", "numerics", "grid", "report")
 SCENE_KEYS = {"depth": float, "length": float, "epsilon": float, "immersion": float, "curtain_x": float,
               "crest_x": float, "l0": float, "gauges": list}
+_PLAIN_SCENE = {"depth", "length", "epsilon", "crest_x", "l0", "gauges"}
+SCENE_KEYS_BY_KIND = {"wall": _PLAIN_SCENE, "flume": _PLAIN_SCENE, "curtain": set(SCENE_KEYS)}
+# units of the keys a grid or summary carries (UDUNITS); keys without units are absent
+KEY_UNITS = {"depth": "m", "length": "m", "epsilon": "1", "immersion": "1", "curtain_x": "m", "crest_x": "m",
+             "l0": "m", "duration": "s", "courant": "1", "h_over_l0": "1", "viscosity": "m2 s-1",
+             "surface_threshold": "1", "density_relaxation": "1", "ppe_tolerance": "1", "ppe_max_iterations": "1",
+             "shifting": "1", "dummy_layers": "1", "surface_filter": "1", "gravity": "m s-2", "rho0": "kg m-3"}
+# the solver's field names (solver.SceneError.field) -> the study file's keys
+FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "structure.immersion": "immersion",
+              "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth", "length": "length", "l0": "l0",
+              "fidelity": "fidelity", "duration": "duration"}
 NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
-GRID_KEYS = set(SCENE_KEYS) - {"gauges"} | set(NUMERIC_KEYS) | {"fidelity"}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
 # us per particle-step ~ 0.5 (d/l0): the PCG iterations grow with the particles per depth
 # (benchmarks/speed.py on the 2-core development machine: 4-5 us at d/10, 14 us at d/20)
@@ -55,6 +69,7 @@ class Case:
     values: dict            # scene values (SI), fidelity, duration and numerics
     case_id: str
     grid_point: dict        # the grid coordinates of this case
+    snapshot_interval: float = 0.0  # tau between stored particle snapshots; 0 = none (not part of the id)
 
     def scene(self) -> solver.Scene:
         return build_scene(self.kind, self.values)
@@ -71,7 +86,10 @@ class Study:
     kind: str
     path: Path
     grid: dict
+    text: str = ""          # the study file's content, kept with the results
+    fidelity: str = "draft"
     cases: list = field(default_factory=list)
+    report: dict = field(default_factory=dict)  # [report] key -> the case id it picks
 
 
 def _canonical(value):
@@ -178,17 +196,54 @@ def resolve(name_or_path: str) -> Path:
     return candidate
 
 
+REPORT_KEYS = {"snapshots": dict, "animate": dict, "snapshot_interval": float}
+DEFAULT_SNAPSHOT_INTERVAL = 0.5  # tau between particle snapshots of the cases a figure shows
+
+
+def _scene_error(path, exc: SceneError, base: dict, grid: dict, point: dict) -> StudyError:
+    """A solver range error restated in the study file's terms: file, section, key, value."""
+    name = exc.field.split("[")[0]
+    key = FIELD_KEYS.get(name, name.removeprefix("numerics."))
+    if key == "l0" and key not in base and key not in grid:
+        key = "fidelity"
+    section = "grid" if key in grid else ("study" if key in ("fidelity", "duration") else
+                                          "numerics" if key in NUMERIC_KEYS else "scene")
+    where = f" (case {point})" if grid else ""
+    return StudyError(f"{path}: [{section}] {key} = {exc.value!r}{where}: {exc.valid}")
+
+
+def _selector(path, key, table, grid, cases) -> str:
+    """The id of the one case a [report] table (grid key -> value) picks."""
+    for k, v in table.items():
+        if k not in grid:
+            raise StudyError(f"{path}: [report] {key} = {table!r}: {k!r} is not a [grid] key; "
+                             f"grid keys: {', '.join(grid) or 'none'}")
+        if _canonical(v) not in [_canonical(x) for x in grid[k]]:
+            raise StudyError(f"{path}: [report] {key}: {k} = {v!r} is not on the grid {grid[k]}")
+    hits = [c for c in cases if all(_canonical(c.grid_point[k]) == _canonical(v) for k, v in table.items())]
+    if len(hits) != 1:
+        raise StudyError(f"{path}: [report] {key} = {table!r} picks {len(hits)} cases; name one value for each "
+                         f"grid key ({', '.join(grid)})")
+    return hits[0].case_id
+
+
 def load_study(name_or_path: str, fidelity: str | None = None) -> Study:
-    """Parse, validate and expand a study into its cases. ``fidelity`` overrides the
-    file's (and any fidelity in its grid)."""
+    """Parse, validate and expand a study file (a name in studies/ or a path) into its cases.
+    ``fidelity`` overrides the file's (and any fidelity in its grid)."""
     path = resolve(name_or_path)
+    return parse_study(path.read_text(), path, fidelity)
+
+
+def parse_study(text: str, path, fidelity: str | None = None) -> Study:
+    """Validate and expand the TOML ``text`` of a study (``path`` names it in errors)."""
     try:
-        doc = tomllib.loads(path.read_text())
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{path}: not valid TOML: {exc}") from None
-    unknown = set(doc) - {"study", "scene", "numerics", "grid"}
+    unknown = set(doc) - set(SECTIONS)
     if unknown:
-        raise StudyError(f"{path}: unknown section [{sorted(unknown)[0]}]; allowed: [study], [scene], [numerics], [grid]")
+        raise StudyError(f"{path}: unknown section [{sorted(unknown)[0]}]; allowed: "
+                         + ", ".join(f"[{s}]" for s in SECTIONS))
     head = doc.get("study", {})
     for k in head:
         if k not in STUDY_KEYS:
@@ -197,10 +252,15 @@ def load_study(name_or_path: str, fidelity: str | None = None) -> Study:
     kind = head.get("scene")
     if kind not in KINDS:
         raise StudyError(f"{path}: [study] scene = {kind!r}: expected one of {', '.join(KINDS)}")
+    if "duration" in head and not head["duration"] > 0.0:
+        raise StudyError(f"{path}: [study] duration = {head['duration']!r}: must be > 0 s "
+                         f"(leave it out to size the run from the scene)")
+    scene_keys = SCENE_KEYS_BY_KIND[kind]
     base: dict = dict(PAPER_CURTAIN) if kind == "curtain" else {}
     for k, v in doc.get("scene", {}).items():
-        if k not in SCENE_KEYS:
-            raise StudyError(f"{path}: [scene] unknown key {k!r}; allowed: {', '.join(sorted(SCENE_KEYS))}")
+        if k not in scene_keys:
+            raise StudyError(f"{path}: [scene] unknown key {k!r} for a {kind} scene; allowed: "
+                             f"{', '.join(sorted(scene_keys))}")
         base[k] = _check_type(path, "scene", k, v, SCENE_KEYS[k])
     for k, v in doc.get("numerics", {}).items():
         if k not in NUMERIC_KEYS:
@@ -212,43 +272,64 @@ def load_study(name_or_path: str, fidelity: str | None = None) -> Study:
             raise StudyError(f"--fidelity {fidelity!r}: expected one of {', '.join(FIDELITY_DEPTH_FRACTION)}")
         base["fidelity"] = fidelity
     grid = {}
+    grid_keys = (scene_keys - {"gauges"}) | set(NUMERIC_KEYS) | {"fidelity"}
     for k, v in doc.get("grid", {}).items():
-        if k not in GRID_KEYS:
-            raise StudyError(f"{path}: [grid] unknown key {k!r}; allowed: {', '.join(sorted(GRID_KEYS))}")
+        if k not in grid_keys:
+            raise StudyError(f"{path}: [grid] unknown key {k!r} for a {kind} scene; allowed: "
+                             f"{', '.join(sorted(grid_keys))}")
         if not isinstance(v, list) or not v:
             raise StudyError(f"{path}: [grid] {k} = {v!r}: expected a non-empty list")
         kind_k = SCENE_KEYS.get(k) or (_numeric_type(k) if k in NUMERIC_KEYS else str)
-        grid[k] = [_check_type(path, "grid", k, x, kind_k) for x in v]
+        values = [_check_type(path, "grid", k, x, kind_k) for x in v]
+        seen = [_canonical(x) for x in values]
+        twins = sorted({str(x) for x in seen if seen.count(x) > 1})
+        if twins:
+            raise StudyError(f"{path}: [grid] {k} = {v!r}: {', '.join(twins)} appears more than once "
+                             f"(values equal to 12 significant digits are the same case)")
+        grid[k] = values
     if fidelity is not None:
         grid.pop("fidelity", None)
     for k in ("depth", "epsilon"):
         if k not in base and k not in grid:
-            raise StudyError(f"{path}: [{'scene'}] {k} is required (in [scene] or [grid])")
+            raise StudyError(f"{path}: [scene] {k} is required (in [scene] or [grid])")
     if kind == "curtain" and "immersion" not in base and "immersion" not in grid:
         raise StudyError(f"{path}: [scene] immersion is required for a curtain study (in [scene] or [grid])")
+    report = doc.get("report", {})
+    for k, v in report.items():
+        if k not in REPORT_KEYS:
+            raise StudyError(f"{path}: [report] unknown key {k!r}; allowed: {', '.join(sorted(REPORT_KEYS))}")
+        if not isinstance(v, REPORT_KEYS[k]) and not (REPORT_KEYS[k] is float and isinstance(v, int)):
+            raise StudyError(f"{path}: [report] {k} = {v!r}: expected "
+                             f"{'a table of grid values' if REPORT_KEYS[k] is dict else 'a number'}")
+    interval = float(report.get("snapshot_interval", DEFAULT_SNAPSHOT_INTERVAL))
+    if not interval > 0.0:
+        raise StudyError(f"{path}: [report] snapshot_interval = {interval!r}: must be > 0 (in tau = sqrt(d/g))")
 
-    study = Study(name=head.get("name", path.stem), description=head.get("description", ""), kind=kind,
-                  path=path, grid=grid)
+    study = Study(name=head.get("name", Path(str(path)).stem), description=head.get("description", ""), kind=kind,
+                  path=Path(str(path)), grid=grid, text=text, fidelity=base["fidelity"])
     keys = list(grid)
     for combo in itertools.product(*(grid[k] for k in keys)):
+        point = dict(zip(keys, combo))
         values = dict(base)
-        values.update(dict(zip(keys, combo)))
+        values.update(point)
         try:
             scene = build_scene(kind, values, with_gauges=False)
-        except ValueError as exc:
-            raise StudyError(f"{path}: case {dict(zip(keys, combo))}: {exc}") from None
-        if "gauges" not in values:
-            values["gauges"] = default_gauges(kind, dict(values, length_m=scene.flume_length, crest_m=scene.crest_x))
-        try:
+            if "gauges" not in values:
+                values["gauges"] = default_gauges(kind, dict(values, length_m=scene.flume_length,
+                                                             crest_m=scene.crest_x))
             scene = build_scene(kind, values)
-        except ValueError as exc:
-            raise StudyError(f"{path}: case {dict(zip(keys, combo))}: {exc}") from None
+        except SceneError as exc:
+            raise _scene_error(path, exc, base, grid, point) from None
         values["duration"] = head.get("duration") or default_duration(kind, scene, values["gauges"])
         statepoint = {"kind": kind, "l0": scene.spacing, "length": scene.flume_length, "crest_x": scene.crest_x,
                       "numerics": {f.name: getattr(scene.numerics, f.name) for f in fields(solver.Numerics)},
                       **{k: v for k, v in values.items() if k not in NUMERIC_KEYS and k != "fidelity"}}
         study.cases.append(Case(study=study.name, kind=kind, values=values, case_id=case_id(statepoint),
-                                grid_point=dict(zip(keys, combo))))
+                                grid_point=point))
+    picked = {k: _selector(path, k, report[k], grid, study.cases) for k in ("snapshots", "animate") if k in report}
+    study.report = picked
+    wanted = set(picked.values())
+    study.cases = [replace(c, snapshot_interval=interval) if c.case_id in wanted else c for c in study.cases]
     return study
 
 

@@ -1,0 +1,61 @@
+"""The report of a study, drawn from stored results only (no solver call): the paper's
+figures in its normalisation (eta/d, F/(rho g d^2), t/tau, x/d) beside the references,
+an animation, and summary.md / summary.csv. A half-finished or partly failed study draws
+what exists and names what is missing.
+
+    wall studies      fig2_wall_runup, fig3_wall_force
+    curtain studies   fig4_curtain_snapshots, fig5_transmitted_profiles, fig6_coefficients,
+                      fig7_curtain_force (eps = 0.3), fig8_curtain_force (eps = 0.6)
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import store
+from .animation import animate_case
+from .curtain import fig4_curtain_snapshots, fig5_transmitted_profiles, fig6_coefficients, fig_curtain_force
+from .stored import stored_cases
+from .style import save
+from .summary import write_summary
+from .wall import fig2_wall_runup, fig3_wall_force
+
+__all__ = ["write_report", "fig2_wall_runup", "fig3_wall_force", "fig4_curtain_snapshots",
+           "fig5_transmitted_profiles", "fig6_coefficients", "fig_curtain_force"]
+
+
+def figures(study, cases) -> dict:
+    """file stem -> Figure for the study's scene kind."""
+    if study.kind == "wall":
+        return {"fig2_wall_runup": fig2_wall_runup(cases), "fig3_wall_force": fig3_wall_force(cases)}
+    if study.kind != "curtain":
+        return {}
+    out = {"fig4_curtain_snapshots": fig4_curtain_snapshots(cases, study.report.get("snapshots")),
+           "fig5_transmitted_profiles": fig5_transmitted_profiles(cases),
+           "fig6_coefficients": fig6_coefficients(cases)}
+    eps = sorted({c.case.values["epsilon"] for c in cases})
+    for number, e in zip((7, 8), (0.3, 0.6)):
+        if any(abs(e - x) < 1e-9 for x in eps):
+            out[f"fig{number}_curtain_force"] = fig_curtain_force(cases, e, number)
+    return out
+
+
+def write_report(root: Path, study, folder: Path) -> list[Path]:
+    """Draw every figure of the study into ``folder`` (PDF and PNG), its animation (GIF)
+    and its summary; returns the files written."""
+    cases = stored_cases(root, study)
+    commits = sorted({(c.record.get("provenance") or {}).get("git", {}).get("commit", "unknown")[:10]
+                      for c in cases if c.result is not None}) or ["none"]
+    git = store.git_state()
+    meta = {"study": study.name, "commit": f"{git['commit'][:10]}{' (dirty)' if git['dirty'] else ''}",
+            "result_commits": commits, "cases": [c.case.case_id for c in cases if c.result is not None]}
+    written = []
+    for stem, fig in figures(study, cases).items():
+        written += save(fig, folder, stem, dict(meta, title=f"{stem} of study {study.name}"))
+    animated = [c for c in cases if c.case.case_id == study.report.get("animate")]
+    if animated:
+        v = animated[0].case.grid_point
+        name = "animation_" + "_".join(f"{k}{x:g}" if isinstance(x, float) else f"{k}{x}" for k, x in v.items())
+        gif = animate_case(animated[0], folder / f"{name}.gif")
+        written += [gif] if gif else []
+    written += write_summary(root, study, cases, folder)
+    return written
