@@ -98,7 +98,7 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
 
     ds = xr.open_dataset(store.case_dir(root, "tiny", victim.case_id) / "result.nc")
     assert ds.attrs["Conventions"] == "CF-1.10"
-    assert ds.eta.dims == ("gauge", "time") and ds.eta.attrs["units"] == "m"
+    assert ds.eta.dims == ("gauge", "t") and ds.eta.attrs["units"] == "m"
     assert ds.force.attrs["units"] == "N m-1"
     for name in ds.variables:
         assert "units" in ds[name].attrs and "long_name" in ds[name].attrs, name

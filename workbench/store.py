@@ -2,7 +2,7 @@
 
     <workspace>/<study>/cases/<case_id>/statepoint.json   what the case is
                                         record.json       how it ran (Sacred-like)
-                                        result.nc         what it gave (CF-1.10)
+                                        result.nc         what it gave (CF-1.10): records on t (s)
     <workspace>/<study>/summary.nc                         metrics on the grid
     <workspace>/<study>/.lock                              held while a run is on
 
@@ -159,23 +159,24 @@ def result_dataset(case, result, metrics: dict, record: dict) -> xr.Dataset:
     gauges = np.asarray(result.gauge_x, float)
     ds = xr.Dataset(
         data_vars={
-            "eta": (("gauge", "time"), result.eta,
+            "eta": (("gauge", "t"), result.eta,
                     {"units": "m", "long_name": "free-surface elevation above still water",
                      "standard_name": "sea_surface_height_above_mean_sea_level"}),
-            "force": (("time",), result.force,
+            "force": (("t",), result.force,
                       {"units": "N m-1", "long_name": "horizontal pressure force per unit width on the structure "
                                                       "(seaward face minus lee face)"}),
-            "runup": (("time",), result.runup,
+            "runup": (("t",), result.runup,
                       {"units": "m", "long_name": "waterline elevation above still water on the structure's seaward face"}),
-            "energy": (("time",), result.energy,
+            "energy": (("t",), result.energy,
                        {"units": "J m-1", "long_name": "kinetic plus potential energy of the fluid per unit width"}),
-            "ppe_iterations": (("time",), result.ppe_iterations.astype(np.int32),
+            "ppe_iterations": (("t",), result.ppe_iterations.astype(np.int32),
                                {"units": "1", "long_name": "preconditioned CG iterations of the step"}),
         },
         coords={
-            # time is a plain coordinate in seconds: a simulation has no calendar epoch, and
-            # "seconds since <date>" would make xarray decode it to datetimes nobody wants
-            "time": ("time", result.time, {"units": "s", "long_name": "simulated time since the start of the run"}),
+            # t: simulated time in seconds from the start of the run, a duration with no
+            # calendar epoch. CF reserves a variable named "time" for "<unit> since <date>"
+            # units, which xarray would decode to datetimes nobody analyses a wave with.
+            "t": ("t", result.time, {"units": "s", "long_name": "simulated time since the start of the run"}),
             "gauge": ("gauge", np.arange(gauges.size, dtype=np.int32), {"long_name": "gauge index", "units": "1"}),
             "x_gauge": ("gauge", gauges, {"units": "m", "long_name": "gauge distance from the flume's left end"}),
             "epsilon": ((), float(v["epsilon"]), {"units": "1", "long_name": "incident amplitude a/d"}),
@@ -226,7 +227,7 @@ def snapshot_dataset(case, result, depth: float) -> xr.Dataset:
             "y": (("frame", "particle"), stack("y"), {"units": "m", "long_name": "particle height above the bed"}),
             "p": (("frame", "particle"), stack("p"), {"units": "Pa", "long_name": "particle pressure"}),
         },
-        coords={"time": ("frame", np.asarray([s["time"] for s in snaps], float),
+        coords={"t": ("frame", np.asarray([s["time"] for s in snaps], float),
                          {"units": "s", "long_name": "simulated time of the snapshot"})},
         attrs={"Conventions": "CF-1.10", "title": f"particle snapshots of case {case.case_id} of study {case.study}",
                "case_id": case.case_id, "depth": float(depth),

@@ -19,9 +19,9 @@ def animate_case(c: StoredCase, path: Path) -> Path | None:
     """Write the GIF; None when the case has no snapshots. Halves the frame rate of
     what is shown (every other frame) until the file fits MAX_BYTES."""
     snaps = c.snapshots()
-    if snaps is None or c.result is None:
+    if snaps is None or not c.complete:
         return None
-    times = snaps.time.values
+    times = snaps.t.values
     step = 1
     while True:
         with plt.rc_context(STYLE):

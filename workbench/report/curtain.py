@@ -63,14 +63,14 @@ def stage_frames(c: StoredCase, times) -> list[tuple[str, int]]:
 def fig4_curtain_snapshots(cases: list[StoredCase], case_id: str | None):
     """Particle snapshots at the four stages, coloured by pressure (paper Fig 4)."""
     pick = [c for c in cases if c.case.case_id == case_id]
-    snaps = pick[0].snapshots() if pick and pick[0].result is not None else None
+    snaps = pick[0].snapshots() if pick and pick[0].complete else None
     fig, axes = figure(4, 1, figsize=(9.0, 8.6), sharex=True)
     if snaps is None:
         fig.text(0.5, 0.5, "no particle snapshots stored for the [report] snapshots case", ha="center")
         mark_gaps(fig, [f"{pick[0].label()} ({pick[0].status})" if pick else "no [report] snapshots case"])
         return fig
     c = pick[0]
-    times = snaps.time.values
+    times = snaps.t.values
     for ax, (name, k) in zip(axes, stage_frames(c, times)):
         art = draw_particles(ax, c, k, snaps)
         ax.set_title(f"{name}: t = {times[k]:.2f} s, t/τ = {times[k] / c.tau:.1f}", loc="left")
@@ -88,7 +88,7 @@ def transmitted_profile(c: StoredCase):
     series turned into a profile about its crest, xi = -c_t (t - t_crest)/d (a wave of
     permanent form), c_t the measured transmitted celerity."""
     r = c.result
-    t = r.time.values
+    t = r.t.values
     eta = r.eta.values[LEE_GAUGE] / c.depth
     start = c.metric("t_runup_max")
     t_crest, h = crest(t, eta, (start, t[-1]), interior=True)
@@ -107,7 +107,7 @@ def fig5_transmitted_profiles(cases: list[StoredCase]):
     eps_list = _epsilons(cases)
     for ax, imm in zip(axes, imms):
         for eps, colour in zip(eps_list, colours(len(eps_list))):
-            hit = [c for c in _by(cases, epsilon=eps, immersion=imm) if c.result is not None]
+            hit = [c for c in _by(cases, epsilon=eps, immersion=imm) if c.complete]
             if not hit:
                 continue
             c = hit[0]
@@ -143,7 +143,7 @@ def fig6_coefficients(cases: list[StoredCase]):
     fig, axes = figure(1, 3, figsize=(11.0, 3.8), sharex=True)
     eps_list = _epsilons(cases)
     for eps, colour in zip(eps_list, colours(len(eps_list))):
-        done = sorted((c for c in _by(cases, epsilon=eps) if c.result is not None),
+        done = sorted((c for c in _by(cases, epsilon=eps) if c.complete),
                       key=lambda c: c.case.values["immersion"])
         imm = [c.case.values["immersion"] for c in done]
         for ax, k in zip(axes, ("Kt", "Kd", "Kr")):
@@ -173,10 +173,10 @@ def fig_curtain_force(cases: list[StoredCase], epsilon: float, number: int):
     immersion: the stored per-step series (thin) with its running mean over tau/4 on top
     (paper Figs 7 and 8)."""
     sel = sorted(_by(cases, epsilon=epsilon), key=lambda c: c.case.values["immersion"])
-    done = [c for c in sel if c.result is not None]
+    done = [c for c in sel if c.complete]
     fig, ax = figure(figsize=(7.5, 4.2))
     for c, colour in zip(done, colours(len(done))):
-        t = c.result.time.values
+        t = c.result.t.values
         f = c.result.force.values / c.rho_g_d2
         imm = c.case.values["immersion"]
         ax.plot(t / c.tau, f, color=colour, lw=0.5, alpha=RAW_ALPHA, gid=f"raw imm={imm:g}")

@@ -23,6 +23,11 @@ class StoredCase:
     folder: Path
 
     @property
+    def complete(self) -> bool:
+        """A result with its metrics (a record too short for the analysis has none)."""
+        return self.result is not None and not self.record.get("metrics_error")
+
+    @property
     def depth(self) -> float:
         return float(self.case.values["depth"])
 
@@ -71,5 +76,6 @@ def stored_cases(root: Path, study: Study) -> list[StoredCase]:
 
 
 def gaps(cases: list[StoredCase]) -> list[str]:
-    """'<grid point> (<status>)' for every case without a result."""
-    return [f"{c.label()} ({c.status})" for c in cases if c.result is None]
+    """'<grid point> (<status>)' for every case without a result or without metrics."""
+    return [f"{c.label()} ({c.status if c.result is None else 'no metrics: ' + c.record['metrics_error'][:60]})"
+            for c in cases if not c.complete]

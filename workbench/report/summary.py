@@ -48,7 +48,7 @@ def write_summary(root, study, cases: list[StoredCase], folder: Path) -> list[Pa
     lines += ["", "## Against the references", "", _md_row(["case", "metric", "computed", "reference", "difference",
                                                              "source"]), _md_row(["---"] * 6)]
     for c in cases:
-        if c.result is None:
+        if not c.complete:
             continue
         for name, got, ref, source in references(c):
             diff = (got - ref) / ref if np.isfinite(got) and ref else np.nan

@@ -11,7 +11,7 @@ from .style import RAW_ALPHA, colours, figure, mark_gaps
 
 
 def _finished(cases):
-    return sorted((c for c in cases if c.result is not None), key=lambda c: c.case.values["epsilon"])
+    return sorted((c for c in cases if c.complete), key=lambda c: c.case.values["epsilon"])
 
 
 def fig2_wall_runup(cases: list[StoredCase]):
@@ -46,7 +46,7 @@ def fig3_wall_force(cases: list[StoredCase]):
     done = _finished(cases)
     fig, ax = figure(figsize=(7.5, 4.2))
     for c, colour in zip(done, colours(len(done))):
-        t = c.result.time.values
+        t = c.result.t.values
         f = c.result.force.values / c.rho_g_d2
         s = (t - c.metric("t_runup_max")) / c.tau
         eps = c.case.values["epsilon"]
