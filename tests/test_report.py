@@ -121,10 +121,10 @@ def test_studies_end_in_a_report_whose_figures_plot_the_stored_data(tmp_path, mo
     (failed.folder / "record.json").write_text(json.dumps(rec))
     capsys.readouterr()
     assert main(["report", "mini_wall", "--out", str(tmp_path / "again")]) == 0
-    summary = (tmp_path / "again" / "summary.md").read_text()
+    summary = (tmp_path / "again" / "mini_wall" / "summary.md").read_text()
     assert f"`{victim.case.case_id}` ε = 0.1: pending" in summary
     assert f"`{failed.case.case_id}` ε = 0.6: failed (SimulationError: simulated for this test)" in summary
-    assert (tmp_path / "again" / "fig2_wall_runup.png").stat().st_size > 5000
+    assert (tmp_path / "again" / "mini_wall" / "fig2_wall_runup.png").stat().st_size > 5000
     left = stored_cases(root, load_study(str(tmp_path / "mini_wall.toml")))
     fig = fig2_wall_runup(left)
     assert lines_by_gid(fig)["runup_max"].get_xdata().tolist() == [0.3]

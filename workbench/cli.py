@@ -20,7 +20,7 @@ EPILOG = """examples:
   workbench status curtain_sweep --format csv     table of cases, status and key metrics
   workbench list                                  the studies in the workspace
   workbench show 3f2a9c1b                         one case's record and metrics (unique id prefix)
-  workbench report curtain_sweep --out reports/   redraw a study's figures from stored results
+  workbench report curtain_sweep                  redraw a study's figures from stored results
 """
 FIDELITIES = ["draft", "paper", "fine"]
 
@@ -43,7 +43,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--retry-failed", action="store_true", help="rerun cases that failed before")
     s.add_argument("--dry-run", action="store_true", help="list cases, ids, status and estimated cost; run nothing")
     s.add_argument("--no-report", action="store_true", help="do not draw the report at the end")
-    s.add_argument("--out", help="report folder (default: reports/<study> under the current directory)")
+    s.add_argument("--out", default="reports", help="the report goes to OUT/<study> (default: reports)")
     st = sub.add_parser("status", parents=[ws], help="table of a study's cases and key metrics",
                         description="Table of a study's cases: parameters, status, key metrics, cost; read from "
                                     "the workspace (no study file needed); example: workbench status curtain_sweep")
@@ -57,10 +57,11 @@ def _parser() -> argparse.ArgumentParser:
                                     "example: workbench show 3f2a9c1b, or workbench show curtain_sweep 3f2a")
     sh.add_argument("ids", nargs="+", metavar="[STUDY] CASE_ID")
     r = sub.add_parser("report", parents=[ws], help="draw a study's figures and summary from stored results",
-                       description="Redraw a study's report (figures, summary.md/csv, animation) from the stored "
-                                   "results; no case is run. Example: workbench report curtain_sweep")
-    r.add_argument("name")
-    r.add_argument("--out", help="output folder (default: reports/<study> under the current directory)")
+                       description="Redraw studies' reports (figures, summary.md/csv, animation) from the stored "
+                                   "results; no case is run. Example: workbench report wall_reflection "
+                                   "curtain_sweep --out reports/draft")
+    r.add_argument("names", nargs="+", metavar="NAME")
+    r.add_argument("--out", default="reports", help="each study's report goes to OUT/<study> (default: reports)")
     r.add_argument("--fidelity", choices=FIDELITIES, help="the cases of this fidelity (default: the last run's)")
     return p
 
@@ -89,7 +90,7 @@ def _dry_run(root, study, retry_failed) -> int:
 
 def _report(root, study, out) -> None:
     from .report import write_report  # matplotlib only when drawing
-    folder = Path(out) if out else Path("reports") / study.name
+    folder = Path(out) / study.name
     written = write_report(root, study, folder)
     print(f"report: {folder} ({len(written)} files)")
 
@@ -182,7 +183,8 @@ def main(argv=None) -> int:
         if args.verb == "show":
             return _show(root, args.ids)
         if args.verb == "report":
-            _report(root, _stored_study(root, args.name, args.fidelity), args.out)
+            for name in args.names:
+                _report(root, _stored_study(root, name, args.fidelity), args.out)
             return 0
     except StudyError as exc:
         print(f"workbench: {exc}", file=sys.stderr)
