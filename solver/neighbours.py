@@ -1,7 +1,10 @@
 """Cell linked list (Monaghan & Lattanzio 1985; paper section 5) into a flat neighbour table.
 
-Cells have side ``radius`` (2h plus a small skin), so one table built at the start of a
-step serves every pass of that step, predictor positions included. A curtain's two
+Cells have side ``radius`` = 2h exactly (no skin). The step builds the table at the
+predicted positions r* (every pass of the step after the predictor reads it; shifting
+and the surface filter read it at r(t+1), where a pair that has just come within 2h is
+missed), and the next step's predictor reuses it; a table at r(t) is built only on the
+first step and after each re-sort of the particles. A curtain's two
 particle groups are mutually invisible, and each is visible only from its own side, so
 fluid on one face never feels the other face's wall or dummies; nor does it feel the fluid
 on the other face (a pair whose line crosses the curtain above its tip), which would

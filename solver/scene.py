@@ -80,8 +80,11 @@ class Numerics:
                   in still water (a gravity-wave limit the paper leaves implicit)
     h_over_l0     smoothing length h / l0 (paper: 2)
     viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2)
-    surface_threshold  a particle whose density is below (1 - threshold) rho0 is a
-                  free-surface (Dirichlet) particle (paper 4.2: 0.01). Default 0.005: with
+    surface_threshold  a particle whose summation density is below (1 - threshold) rho0
+                  is a free-surface (Dirichlet) particle. The paper's test (4.2) is
+                  |rho - rho0| > 0.01 rho0; the code is one-sided in every mode,
+                  ``Numerics.paper()`` included (threshold 0.01 there): a compressed particle
+                  is always an interior unknown, never a surface one. Default 0.005: with
                   h = 2 l0 the third layer is 0.8% light and its truncated Laplacian
                   otherwise pulls the pressure below it down by ~10%
     surface_pressure  "zero" (paper) or "hydrostatic": rho0 g times the particle's depth

@@ -37,7 +37,7 @@ def animate_case(c: StoredCase, path: Path) -> Path | None:
                 return ()
 
             path.parent.mkdir(parents=True, exist_ok=True)
-            FuncAnimation(fig, draw, frames=frames, blit=False).save(path, writer=PillowWriter(fps=FPS), dpi=80)
+            FuncAnimation(fig, draw, frames=frames, blit=False).save(path, writer=PillowWriter(fps=FPS), dpi=110)
             plt.close(fig)
         if path.stat().st_size <= MAX_BYTES or step >= 8:
             return path

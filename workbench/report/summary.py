@@ -28,8 +28,8 @@ def references(c: StoredCase) -> list[tuple[str, float, float, str]]:
         if paper is not None:
             out.append(("Kt", c.metric("Kt"), paper, "Shao (paper)"))
         out.append(("Kt (long-wave estimate)", c.metric("Kt"), float(wiegel_kt(imm)), "Wiegel (1960)"))
-        out.append(("transmitted celerity / sqrt(g (d + H_t))", c.metric("celerity_transmitted"),
-                    c.metric("celerity_long_wave_transmitted"), "sqrt(g (d + H)), paper Fig 5"))
+        out.append(("transmitted celerity (m/s)", c.metric("celerity_transmitted"),
+                    c.metric("celerity_long_wave_transmitted"), "sqrt(g (d + H_t)), paper Fig 5"))
     return out
 
 
