@@ -104,3 +104,16 @@ def face_force(p, face, start, stop, l0, seaward, lee):
         elif face[i] == lee:
             f -= p[i] * l0
     return f
+
+
+def fluid_volume(x, y, m, n_fluid, length, h, rho0, bulk, l0):
+    """Volume of water per unit width (m2): the free-surface height (``surface_height``)
+    integrated over the flume on columns l0 apart. Within 2h of an end wall the kernel is
+    truncated and the half level sinks: there the height of the column 2h from the wall
+    stands in. Unlike the particles' mass, which is constant by construction, it moves when
+    particles crowd or spread."""
+    cols = np.arange(0.5 * l0, length, l0)
+    inner = cols[(cols >= 2.0 * h) & (cols <= length - 2.0 * h)]
+    heights = np.array([surface_height(x, y, m, n_fluid, xc, h, rho0, bulk, 0.25 * l0) for xc in inner])
+    heights = np.interp(cols, inner, heights)  # constant beyond the first and last inner column
+    return float(np.sum(heights) * l0 * length / (cols.size * l0))

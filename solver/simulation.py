@@ -5,7 +5,6 @@ returned ``Result`` holds every record and the settings it ran with.
 """
 from __future__ import annotations
 
-import math
 import time as _time
 from dataclasses import asdict, dataclass, field
 
@@ -44,7 +43,6 @@ class Result:
     n_fluid: int
     n_steps: int
     wall_seconds: float
-    fluid_mass: tuple          # (start, end), kg/m
     settings: dict
     snapshots: list = field(default_factory=list)
 
@@ -73,7 +71,7 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
 
     ``progress(t, duration)`` is called after every step (it may raise to stop the run:
     the exception propagates unchanged, nothing is returned). Particle
-    snapshots (x, y, u, v, p of the fluid) are taken at the first step at or after each of
+    snapshots (x, y, u, v, p and mass m of the fluid) are taken at the first step at or after each of
     ``snapshot_times``. Raises ``SimulationError`` on NaN, particles leaving the flume,
     PPE divergence, clumping or a collapsing time step.
     """
@@ -113,7 +111,7 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
         while pending_snaps and t >= pending_snaps[0] - 1e-12:
             pending_snaps.pop(0)
             snaps.append(dict(time=t, x=x[:nf].copy(), y=y[:nf].copy(), u=state.u[:nf].copy(),
-                              v=state.v[:nf].copy(), p=state.p[:nf].copy()))
+                              v=state.v[:nf].copy(), p=state.p[:nf].copy(), m=state.m[:nf].copy()))
 
     snaps: list = []
     t, steps = 0.0, 0
@@ -151,6 +149,5 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
         force=np.asarray(records["force"]), runup=np.asarray(records["runup"]),
         energy=np.asarray(records["energy"]), ppe_iterations=np.asarray(records["ppe"]),
         n_particles=particles.size, n_fluid=nf, n_steps=steps, wall_seconds=wall,
-        fluid_mass=(math.fsum(particles.m[:nf]), math.fsum(state.m[:nf])),  # exactly rounded sums
         settings=_settings(scene), snapshots=snaps,
     )

@@ -43,9 +43,10 @@ def test_coefficients_separate_incident_reflected_and_transmitted():
     assert k.H_i == pytest.approx(hi, rel=1e-3)
     assert k.Kt == pytest.approx(ht / hi, abs=0.01)
     assert k.Kr == pytest.approx(hr / hi, abs=0.01)
-    assert k.Kt**2 + k.Kr**2 + k.Kd**2 == pytest.approx(1.0, abs=1e-12)
     # energy of a sech^2 pulse at a gauge ~ c h^2 / (k c) ~ h^1.5: the energy coefficients differ
     assert k.Kt_energy == pytest.approx((ht / hi) ** 0.75, abs=0.03)
+    assert k.Kr_energy == pytest.approx((hr / hi) ** 0.75, abs=0.03)
+    assert k.Kd_energy == pytest.approx(np.sqrt(1 - (ht / hi) ** 1.5 - (hr / hi) ** 1.5), abs=0.03)
 
 
 def test_curtain_case_metrics_from_four_gauges():

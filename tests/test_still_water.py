@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import solver
+from conftest import volume
 
 D, G = 0.2, 9.81
 TAU = np.sqrt(D / G)
@@ -44,14 +45,13 @@ def test_hydrostatic_pressure_and_wall_force(still):
     assert np.mean(r.force[late]) / (0.5 * 1000 * G * D**2) == pytest.approx(1.0, abs=0.01)  # 0.9986
 
 
-def test_no_particle_crosses_a_wall_and_mass_is_exact(still):
+def test_no_particle_crosses_a_wall_and_the_volume_holds(still):
     scene, r = still
     snap = r.snapshots[-1]
     assert snap["x"].min() > 0.0 and snap["x"].max() < scene.flume_length and snap["y"].min() > 0.0
     assert len(snap["x"]) == r.n_fluid
-    start, end = r.fluid_mass
-    assert end == start                                   # Lagrangian: mass is exact
-    assert start == pytest.approx(1000 * D * scene.flume_length, rel=2e-3)
+    # the volume of water (surface-height integral), not the particles' constant mass
+    assert volume(scene, snap) == pytest.approx(D * scene.flume_length, rel=1e-3)
 
 
 def test_blow_up_stops_with_a_reason():

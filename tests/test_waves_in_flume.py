@@ -16,6 +16,8 @@ from solver.waves import exact_solitary_wave, su_mirie_runup
 from workbench.analysis import celerity, coefficients, crest, wall_metrics
 from workbench.study import default_gauges
 
+from conftest import volume
+
 D, G = 0.2, 9.81
 TAU = np.sqrt(D / G)
 
@@ -27,23 +29,29 @@ def test_solitary_wave_keeps_its_celerity_and_amplitude_over_20_depths():
     scene = solver.Scene(depth=D, wave=solver.SolitaryWave(eps, crest_x=x0), length=x0 + 34 * D,
                          fidelity="draft", gauges=gauges)
     c_exact = exact_solitary_wave(eps).froude * np.sqrt(G * D)
-    r = solver.simulate(scene, 22 * D / c_exact)
+    r = solver.simulate(scene, 22 * D / c_exact, snapshot_times=(0.0, 22 * D / c_exact - 1e-3))
     c = celerity(r.time, r.eta[1], r.eta[4], gauges[1], gauges[4])
     assert c == pytest.approx(c_exact, rel=0.02)          # draft; paper fidelity: see benchmarks
     _, h_start = crest(r.time, r.eta[0])
     _, h_end = crest(r.time, r.eta[4])
     assert h_start == pytest.approx(eps * D, rel=0.01)
     assert h_end == pytest.approx(h_start, rel=0.05)
-    assert r.fluid_mass[0] == r.fluid_mass[1]
+    # the water's volume (surface-height integral): still water plus the wave's mass at the
+    # start (measured 3e-6), and kept over 20 d (measured -0.04% at draft)
+    v0, v1 = (volume(scene, snap) for snap in r.snapshots)
+    assert v0 == pytest.approx(D * scene.flume_length + exact_solitary_wave(eps).mass() * D**2, rel=1e-3)
+    assert v1 == pytest.approx(v0, rel=2e-3)
 
 
-def wall_case(eps, span=8.0):
+def wall_case(eps, span=8.0, volumes=False):
     length = 2 * span * D
     gauges = default_gauges("wall", dict(depth=D, length_m=length))
     scene = solver.Scene(depth=D, wave=solver.SolitaryWave(eps, crest_x=span * D), structure=solver.VerticalWall(),
                          length=length, fidelity="draft", gauges=tuple(gauges))
     c = exact_solitary_wave(eps).froude * np.sqrt(G * D)
-    return solver.simulate(scene, span * D / c + 10 * TAU)
+    duration = span * D / c + 10 * TAU
+    r = solver.simulate(scene, duration, snapshot_times=(0.0, duration - 1e-3) if volumes else ())
+    return (r, [volume(scene, snap) for snap in r.snapshots]) if volumes else r
 
 
 def test_wall_run_up_and_crest_attachment_at_small_amplitude():
@@ -73,9 +81,9 @@ def test_large_wave_runs_up_the_wall_as_a_thin_sheet():
 
 
 def test_highest_wave_runs_to_the_end_without_blow_up():
-    r = wall_case(0.75, span=7.0)
+    r, (v0, v1) = wall_case(0.75, span=7.0, volumes=True)
     assert np.all(np.isfinite(r.runup)) and np.nanmax(r.runup) > 0.75 * D
-    assert r.fluid_mass[0] == r.fluid_mass[1]
+    assert v1 == pytest.approx(v0, rel=5e-3)              # volume after the impact, the sheet back down
 
 
 def curtain_case(immersion):
@@ -94,6 +102,8 @@ def test_without_a_curtain_everything_is_transmitted():
     _, k = curtain_case(None)
     assert k.Kt == pytest.approx(1.0, abs=0.05)           # draft amplitude drift; 0.03 at paper
     assert k.Kr < 0.05
+    # the energy-flux balance closes without a structure (draft: Kt_e 1.003, Kr_e 0.016)
+    assert k.Kt_energy**2 + k.Kr_energy**2 == pytest.approx(1.0, abs=0.03)
 
 
 def test_curtain_to_the_bed_acts_as_a_wall_and_immersion_orders_transmission():
@@ -103,5 +113,9 @@ def test_curtain_to_the_bed_acts_as_a_wall_and_immersion_orders_transmission():
     assert kt[0.25] > kt[0.75] > kt[0.95]
     force = {imm: np.nanmax(r.force) for imm, (r, _) in results.items()}
     assert force[0.25] < force[0.75]
+    # the energy fluxes, read independently of the heights, never create energy (measured at
+    # draft: Kt_e^2 + Kr_e^2 = 0.73, 0.64, 0.92) and order transmission as the heights do
+    ke = {imm: k.Kt_energy for imm, (_, k) in results.items()}
+    assert ke[0.25] > ke[0.75] > ke[0.95]
     for _, k in results.values():
-        assert k.Kt**2 + k.Kr**2 + k.Kd**2 == pytest.approx(1.0, abs=1e-9) or k.Kt**2 + k.Kr**2 > 1.0
+        assert k.Kt_energy**2 + k.Kr_energy**2 < 1.02

@@ -1,0 +1,104 @@
+"""The pressure Poisson equation (paper Eqs 10, 16) on a disordered particle set: the
+matrix is symmetric positive definite, the preconditioned CG agrees with a direct sparse
+solve, and the corrected pressure gradient is exact for a linear field."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+import solver
+from solver.neighbours import build_neighbours
+from solver.operators import density_and_divergence, pressure_gradient
+from solver.particles import FLUID, build_particles
+from solver.pressure import assemble_ppe, solve_pcg
+from solver.step import MAX_NEIGHBOURS
+
+D = 0.2
+
+
+@pytest.fixture(scope="module")
+def disordered():
+    """A 1 m tank of still water at draft with the fluid shaken by up to 0.2 l0, and the
+    fields the PPE is assembled from (densities, surface flags, unknowns)."""
+    scene = solver.Scene(depth=D, wave=None, length=1.0, fidelity="draft")
+    num, l0 = scene.numerics, scene.spacing
+    h = num.h_over_l0 * l0
+    p = build_particles(scene)
+    rng = np.random.default_rng(7)
+    x, y = p.x.copy(), p.y.copy()
+    x[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
+    y[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
+    table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
+    count, ok = build_neighbours(x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 2 * h, table)
+    assert ok
+    mirrored = p.kind != FLUID
+    wet = np.ones(p.size)
+    rho = np.full(p.size, num.rho0)
+    div = np.zeros(p.n_active)
+    density_and_divergence(x, y, p.u, p.v, p.m, p.n_active, table, count, h, wet, mirrored, num.rho0, rho, div)
+    surface = rho[:p.n_active] < (1 - num.surface_threshold) * num.rho0
+    surface[p.n_fluid:] = True
+    interior = np.flatnonzero(~surface)
+    unknown = np.full(p.size, -1, np.int64)
+    unknown[interior] = np.arange(interior.size)
+    return dict(scene=scene, p=p, x=x, y=y, table=table, count=count, rho=rho, mirrored=mirrored, wet=wet, h=h,
+                interior=interior, unknown=unknown)
+
+
+def ppe_matrix(s, dt=1e-3):
+    p, num = s["p"], s["scene"].numerics
+    gx = np.zeros(p.n_fluid)
+    gy = np.full(p.n_fluid, -num.gravity)
+    us, vs = np.zeros(p.size), np.full(p.size, -num.gravity * dt)
+    known = num.rho0 * num.gravity * np.clip(D - s["y"], 0, None)
+    indptr, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
+                                             s["wet"], p.n_active, s["table"], s["count"], s["h"], s["unknown"],
+                                             s["interior"].size, known, num.rho0 / dt, num.rho0)
+    n = s["interior"].size
+    return sp.csr_matrix((data, indices, indptr), shape=(n, n)), indptr, indices, data, bc
+
+
+def test_ppe_matrix_is_symmetric_positive_definite(disordered):
+    a, *_ = ppe_matrix(disordered)
+    assert a.shape[0] > 200
+    asym = abs(a - a.T).max()
+    assert asym <= 1e-12 * abs(a).max()
+    eig_min = spla.eigsh(a, k=1, which="SA", return_eigenvectors=False, tol=1e-8, maxiter=20000)[0]
+    assert eig_min > 0.0
+    dense = a.toarray()
+    np.linalg.cholesky(dense)                      # raises unless positive definite
+
+
+def test_pcg_agrees_with_a_direct_sparse_solve(disordered):
+    a, indptr, indices, data, bc = ppe_matrix(disordered)
+    rng = np.random.default_rng(3)
+    b = bc + rng.normal(size=bc.size) * np.abs(bc).max()
+    x = np.zeros(b.size)
+    its, res = solve_pcg(indptr, indices, data, b, x, 1e-12, 5000)
+    assert its <= 5000 and res < 1e-12
+    exact = spla.spsolve(a.tocsc(), b)
+    assert np.max(np.abs(x - exact)) <= 1e-9 * np.max(np.abs(exact))
+
+
+def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
+    """Away from walls, the renormalised difference gradient reproduces grad P of a linear
+    field on shaken particles, the truncated kernel at the free surface included."""
+    s = disordered
+    p, num = s["p"], s["scene"].numerics
+    b, c = 1234.5, -9810.0
+    pressure = 500.0 + b * s["x"] + c * s["y"]
+    gx, gy = np.zeros(p.n_fluid), np.zeros(p.n_fluid)
+    none = np.zeros(p.size, bool)
+    zero = np.zeros(p.size)
+    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["h"], True,
+                      num.rho0, none, p.normal, zero, zero, 0.0, 0.0, np.ones(p.size), gx, gy)
+    fluid = np.arange(p.n_fluid)
+    only_fluid = np.array([np.all(s["table"][a, :s["count"][a]] < p.n_fluid) for a in fluid])
+    assert only_fluid.sum() > 50 and (s["y"][fluid[only_fluid]] > D - 2 * s["scene"].spacing).any()
+    np.testing.assert_allclose(gx[only_fluid] * num.rho0, b, rtol=1e-9)
+    np.testing.assert_allclose(gy[only_fluid] * num.rho0, c, rtol=1e-9)
+    # the paper's symmetric form (14) is not exact there: the check can fail
+    sx, sy = np.zeros(p.n_fluid), np.zeros(p.n_fluid)
+    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["h"], False,
+                      num.rho0, none, p.normal, zero, zero, 0.0, 0.0, np.ones(p.size), sx, sy)
+    assert np.max(np.abs(sy[only_fluid] * num.rho0 - c)) > 0.01 * abs(c)
