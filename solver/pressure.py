@@ -61,7 +61,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
         indptr[i + 1] = c
     for i in range(n_unknown):
         indptr[i + 1] += indptr[i]
-    indices = np.empty(indptr[-1], np.int64)
+    indices = np.empty(indptr[-1], np.int32)
     data = np.zeros(indptr[-1])
     bc = np.zeros(n_unknown)
     for a in range(n_active):
@@ -102,7 +102,42 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
 
 
 @numba.njit(cache=True)
-def _dic_factor(indptr, indices, data):
+def _triangles(indptr, indices, data):
+    """The strictly lower and strictly upper parts of a diagonal-first CSR matrix as two
+    CSR matrices (int32 indices, entries in their original order), so that each sweep of
+    the preconditioner reads only its half of the matrix, without a branch per entry."""
+    n = indptr.size - 1
+    lp = np.zeros(n + 1, np.int32)
+    up = np.zeros(n + 1, np.int32)
+    for i in range(n):
+        nl = 0
+        for p in range(indptr[i] + 1, indptr[i + 1]):
+            if indices[p] < i:
+                nl += 1
+        lp[i + 1] = lp[i] + nl
+        up[i + 1] = up[i] + (indptr[i + 1] - indptr[i] - 1 - nl)
+    li = np.empty(lp[n], np.int32)
+    ld = np.empty(lp[n])
+    ui = np.empty(up[n], np.int32)
+    ud = np.empty(up[n])
+    for i in range(n):
+        a = lp[i]
+        b = up[i]
+        for p in range(indptr[i] + 1, indptr[i + 1]):
+            j = indices[p]
+            if j < i:
+                li[a] = j
+                ld[a] = data[p]
+                a += 1
+            else:
+                ui[b] = j
+                ud[b] = data[p]
+                b += 1
+    return lp, li, ld, up, ui, ud
+
+
+@numba.njit(cache=True)
+def _dic_factor(indptr, data, up, ui, ud):
     n = indptr.size - 1
     dinv = np.empty(n)
     dd = np.empty(n)
@@ -110,30 +145,24 @@ def _dic_factor(indptr, indices, data):
         dd[i] = data[indptr[i]]
     for i in range(n):
         dinv[i] = 1.0 / dd[i]
-        for p in range(indptr[i] + 1, indptr[i + 1]):
-            j = indices[p]
-            if j > i:
-                dd[j] -= data[p] * data[p] * dinv[i]
+        for p in range(up[i], up[i + 1]):
+            dd[ui[p]] -= ud[p] * ud[p] * dinv[i]
     return dinv
 
 
 @numba.njit(cache=True)
-def _dic_apply(indptr, indices, data, dinv, r, z):
+def _dic_apply(lp, li, ld, up, ui, ud, dinv, r, z):
     """z = M^-1 r with M = (D + L) D^-1 (D + U)."""
     n = r.size
     for i in range(n):
         s = r[i]
-        for p in range(indptr[i] + 1, indptr[i + 1]):
-            j = indices[p]
-            if j < i:
-                s -= data[p] * z[j]
+        for p in range(lp[i], lp[i + 1]):
+            s -= ld[p] * z[li[p]]
         z[i] = s * dinv[i]
     for i in range(n - 1, -1, -1):
         s = 0.0
-        for p in range(indptr[i] + 1, indptr[i + 1]):
-            j = indices[p]
-            if j > i:
-                s += data[p] * z[j]
+        for p in range(up[i], up[i + 1]):
+            s += ud[p] * z[ui[p]]
         z[i] -= s * dinv[i]
 
 
@@ -156,13 +185,14 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter):
     if bnorm == 0.0:
         xv[:] = 0.0
         return 0, 0.0
-    dinv = _dic_factor(indptr, indices, data)
+    lp, li, ld, up, ui, ud = _triangles(indptr, indices, data)
+    dinv = _dic_factor(indptr, data, up, ui, ud)
     r = np.empty(n)
     _matvec(indptr, indices, data, xv, r)
     for i in range(n):
         r[i] = b[i] - r[i]
     z = np.empty(n)
-    _dic_apply(indptr, indices, data, dinv, r, z)
+    _dic_apply(lp, li, ld, up, ui, ud, dinv, r, z)
     pdir = z.copy()
     rz = np.dot(r, z)
     q = np.empty(n)
@@ -178,7 +208,7 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter):
             r[i] -= alpha * q[i]
             rr += r[i] * r[i]
         res = math.sqrt(rr) / bnorm
-        _dic_apply(indptr, indices, data, dinv, r, z)
+        _dic_apply(lp, li, ld, up, ui, ud, dinv, r, z)
         rz_new = np.dot(r, z)
         beta = rz_new / rz
         for i in range(n):
