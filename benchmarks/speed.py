@@ -1,13 +1,13 @@
-"""Per-particle-step cost of the ISPH step, its split by stage, one and all cores, peak memory.
+"""Per-particle-step cost of the ISPH step on one core, its split by stage, peak memory.
 
-    python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1 2]
+    python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60]
 
 Times ``steps`` steps of two scenes after a warm-up (numba compiled and cached): the
-paper's curtain flume (eps = 0.3, d_immer/d = 0.5) and a vertical-wall flume (eps = 0.3),
-for each thread count. Prints us per particle-step, PCG iterations per step, the split by
-stage (each numba kernel is one call from Python, so cProfile times it) and the peak
-resident memory of the process. Results do not depend on the thread count
-(tests/test_parallel.py).
+paper's curtain flume (eps = 0.3, d_immer/d = 0.5) and a vertical-wall flume (eps = 0.3).
+Prints us per particle-step, PCG iterations per step, the split by stage (each numba
+kernel is one call from Python, so cProfile times it) and the peak resident memory of the
+process. The kernels are serial: numba threads (prange over the particles) were measured
+slower on the 2-core development machine (README, Performance).
 """
 from __future__ import annotations
 
@@ -17,7 +17,6 @@ import pstats
 import resource
 import time
 
-import numba
 import numpy as np
 
 import solver
@@ -33,8 +32,7 @@ STAGES = {  # kernel -> stage
 }
 
 
-def measure(name, scene, steps, threads):
-    numba.set_num_threads(threads)
+def measure(name, scene, steps):
     particles = build_particles(scene)
     state = ISPHState(particles, scene.numerics, scene.spacing)
     for _ in range(5):
@@ -53,27 +51,23 @@ def measure(name, scene, steps, threads):
         split[stage] = split.get(stage, 0.0) + tottime
     total = sum(split.values())
     us = 1e6 * elapsed / (steps * particles.size)
-    print(f"{name:8s} l0 = {scene.spacing * 100:.2f} cm  {particles.size:6d} particles  {threads} thread(s)  "
+    print(f"{name:8s} l0 = {scene.spacing * 100:.2f} cm  {particles.size:6d} particles  "
           f"{us:6.2f} us/particle-step  {np.mean(its):5.1f} PCG its/step")
     print("         split: " + ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in
                                          sorted(split.items(), key=lambda kv: -kv[1])))
-    return us
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fidelity", default="paper", choices=["draft", "paper", "fine"])
     ap.add_argument("--steps", type=int, default=60)
-    ap.add_argument("--threads", type=int, nargs="+", default=[1, numba.config.NUMBA_NUM_THREADS])
     args = ap.parse_args()
     d = 0.2
     curtain = solver.Scene(depth=d, wave=solver.SolitaryWave(0.3), structure=solver.Curtain(4.0, 0.5), length=10.0,
                            fidelity=args.fidelity)
     wall = solver.Scene(depth=d, wave=solver.SolitaryWave(0.3), structure=solver.VerticalWall(), fidelity=args.fidelity)
     for name, scene in (("curtain", curtain), ("wall", wall)):
-        costs = [measure(name, scene, args.steps, n) for n in sorted(set(args.threads))]
-        if len(costs) > 1:
-            print(f"         {max(args.threads)} threads: x{costs[0] / costs[-1]:.2f} the one-thread speed")
+        measure(name, scene, args.steps)
     print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
 

@@ -31,12 +31,11 @@ def visible(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip):
     return (xb - curtain_x) * sa > 0.0
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, radius, table):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
     wall) within ``radius``; returns ``(count, ok)``, ok False when a row overflowed
-    (particles clumped together: a blow-up). Rows are filled in parallel (numba threads),
-    each in the same order as serially."""
+    (particles clumped together: a blow-up)."""
     n = x.size
     xmin, ymin = x.min(), y.min()
     ncx = int((x.max() - xmin) / radius) + 1
@@ -57,8 +56,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, radius, table
     r2 = radius * radius
     max_nb = table.shape[1]
     count = np.zeros(n_active, np.int64)
-    overflow = np.zeros(n_active, np.bool_)
-    for a in numba.prange(n_active):
+    for a in range(n_active):
         cx = int((x[a] - xmin) / radius)
         cy = int((y[a] - ymin) / radius)
         k = 0
@@ -67,15 +65,14 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, radius, table
                 c = ix * ncy + iy
                 for j in range(start[c], start[c + 1]):
                     b = order[j]
-                    if b == a or overflow[a]:
+                    if b == a:
                         continue
                     dx = x[a] - x[b]
                     dy = y[a] - y[b]
                     if dx * dx + dy * dy < r2 and visible(x[a], y[a], side[a], x[b], y[b], side[b], curtain_x, curtain_tip):
                         if k == max_nb:
-                            overflow[a] = True
-                        else:
-                            table[a, k] = b
-                            k += 1
+                            return count, False
+                        table[a, k] = b
+                        k += 1
         count[a] = k
-    return count, not overflow.any()
+    return count, True

@@ -1,6 +1,4 @@
-"""SPH operators of the paper, one numba loop over the neighbour table each, run over the
-particles in parallel (numba threads; each particle's sum in the same order as serially,
-so results do not depend on the thread count).
+"""SPH operators of the paper, one numba loop over the neighbour table each.
 
 Particle kinds: 0 fluid, 1 wall, 2 dummy (see ``particles``). Walls and dummies are at rest.
 """
@@ -13,14 +11,14 @@ from .kernel import kernel_dwdr, kernel_w
 from .pressure import mirror_jump
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def predictor(x, y, u, v, m, n_fluid, table, count, h, nu, rho0, gravity, dt, us, vs, xs, ys):
     """Prediction step, Eqs (3)-(5): u* = u + (g + nu0 lap u) dt, r* = r + u* dt.
 
     The laminar viscous term is Eq. (17) with mu = rho0 nu0 and densities rho0 (its
     density factors differ from rho0 by the ~1% the projection allows; nu0 = 1e-6 m2/s
     makes the whole term small). Walls and dummies have u = 0 (no slip)."""
-    for a in numba.prange(n_fluid):
+    for a in range(n_fluid):
         ax = 0.0
         ay = -gravity
         for k in range(count[a]):
@@ -38,7 +36,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, h, nu, rho0, gravity, dt, us
         ys[a] = y[a] + vs[a] * dt
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def density_and_divergence(x, y, u, v, m, n_active, table, count, h, wet, mirrored, rho0, rho, div):
     """One pass for the summation density, Eq. (12) (self term included), and the
     velocity divergence of the "mixed" PPE source, for fluid and wall particles.
@@ -50,7 +48,7 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, h, wet, mirror
     mirrored boundary particles move with a and drop out of it: the wall acts through the
     PPE's Neumann condition instead."""
     w0 = kernel_w(0.0, h)
-    for a in numba.prange(n_active):
+    for a in range(n_active):
         s = m[a] * w0
         dv = 0.0
         for k in range(count[a]):
@@ -92,7 +90,7 @@ def renormalise(mxx, mxy, myx, myy, sx, sy):
     return sx, sy, False
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0, mirrored, normal, us, vs,
                       neumann, tangent, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
@@ -102,7 +100,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0
     surface, where (14) supplies only about half of the hydrostatic support and the
     summation density understates the water's. A ``mirrored`` boundary neighbour carries
     a's pressure continued by the PPE's boundary condition (``pressure.mirror_jump``)."""
-    for a in numba.prange(n_fluid):
+    for a in range(n_fluid):
         pa = p[a] / (rho[a] * rho[a])
         gxa = gx[a]
         gya = gy[a]
@@ -161,13 +159,13 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
         v[a] = vn
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, h, rho0, out):
     """Pressure of wall particles from their fluid neighbours: the Shepard average of
     P_f + grad P_f . (r_w - r_f) with the fluid's pressure gradient (rho0 gx, rho0 gy) of
     this step (Adami et al. 2012 take grad P = rho0 g, which misses the dynamic part);
     zero for a dry wall particle."""
-    for k in numba.prange(walls.size):
+    for k in range(walls.size):
         a = walls[k]
         s = 0.0
         ws = 0.0
@@ -183,7 +181,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, h, rho0, out):
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def shift_particles(x, y, m, n_fluid, table, count, h, surface, coefficient, rho0):
     """Particle shifting (Lind et al. 2012): r_a -= D grad C_a with C the kernel sum
     sum_b (m_b/rho0) W_ab and D = coefficient * h^2, which moves particles from crowded to
@@ -192,7 +190,7 @@ def shift_particles(x, y, m, n_fluid, table, count, h, surface, coefficient, rho
     dx_out = np.zeros(n_fluid)
     dy_out = np.zeros(n_fluid)
     diff = coefficient * h * h
-    for a in numba.prange(n_fluid):
+    for a in range(n_fluid):
         if surface[a]:
             continue
         gx = 0.0
@@ -218,7 +216,7 @@ def shift_particles(x, y, m, n_fluid, table, count, h, surface, coefficient, rho
         y[a] += dy_out[a]
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, h, surface, strength, rho0):
     """Free-surface velocity filter: u_a += strength (u~_a - u_a) on the free-surface
     particles, with u~_a the value at r_a of the linear field that fits the fluid
@@ -229,7 +227,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, h, surface, st
     lone surface particle no restoring force) is relaxed away."""
     du = np.zeros(n_fluid)
     dv = np.zeros(n_fluid)
-    for a in numba.prange(n_fluid):
+    for a in range(n_fluid):
         if not surface[a]:
             continue
         su = 0.0

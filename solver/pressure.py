@@ -32,7 +32,7 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
             - tangent * (gxa * dx * (1.0 - nx) + gya * dy * (1.0 - ny)))
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, table, count, h, unknown,
                  n_unknown, known, neumann, tangent):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
@@ -45,7 +45,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
     its known part moves to the right-hand side (on tangential axes u* would add a spurious
     (rho0/dt) u_t dx). Other known neighbours (the free surface) contribute A_ab known_b."""
     indptr = np.zeros(n_unknown + 1, np.int64)
-    for a in numba.prange(n_active):
+    for a in range(n_active):
         i = unknown[a]
         if i < 0:
             continue
@@ -64,7 +64,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
     indices = np.empty(indptr[-1], np.int32)
     data = np.zeros(indptr[-1])
     bc = np.zeros(n_unknown)
-    for a in numba.prange(n_active):
+    for a in range(n_active):
         i = unknown[a]
         if i < 0:
             continue
@@ -166,9 +166,9 @@ def _dic_apply(lp, li, ld, up, ui, ud, dinv, r, z):
         z[i] -= s * dinv[i]
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def _matvec(indptr, indices, data, xv, out):
-    for i in numba.prange(indptr.size - 1):
+    for i in range(indptr.size - 1):
         s = 0.0
         for p in range(indptr[i], indptr[i + 1]):
             s += data[p] * xv[indices[p]]

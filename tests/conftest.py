@@ -1,14 +1,9 @@
-import os
 from pathlib import Path
 
-import numba
 import numpy as np
 import pytest
 
 from solver.probes import fluid_volume, lattice_sum
-
-if os.environ.get("PYTEST_XDIST_WORKER"):
-    numba.set_num_threads(1)  # the test workers already fill the cores
 
 REFERENCE = Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
 

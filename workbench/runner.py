@@ -1,6 +1,5 @@
-"""Run a study's missing cases: in this process (one job, the solver on every core), on
-joblib's loky workers (several jobs, the cores shared out: one solver thread per job when
-jobs >= cores), or on a Dask cluster (one solver thread per case).
+"""Run a study's missing cases: in this process (one job), on joblib's loky workers
+(several jobs), or on a Dask cluster.
 
 One failing case is recorded as failed with its reason and traceback; the others go on.
 Results stream back as cases finish; a kill loses at most the cases in flight, because
@@ -22,7 +21,6 @@ import traceback
 from pathlib import Path
 
 import joblib
-import numba
 import numpy as np
 import xarray as xr
 
@@ -45,22 +43,17 @@ class Interrupted(Exception):
 _STOP = threading.Event()  # set by the signal handler while this process runs a case itself
 
 
-def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None = None) -> dict:
+def run_case(case: Case, root: str, in_worker: bool = False) -> dict:
     """Run one case and store it. Never raises for a failing case: returns its record.
     Raises ``Interrupted`` (after recording the case as interrupted) when the run is
-    stopped. A worker process (``in_worker``) ignores SIGINT: its parent stops it.
-    ``threads`` caps the solver's numba threads (cases running side by side share the
-    cores instead of oversubscribing them)."""
+    stopped. A worker process (``in_worker``) ignores SIGINT: its parent stops it."""
     if in_worker and threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if threads is not None:
-        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     root = Path(root)
     folder = store.case_dir(root, case.study, case.case_id)
     store.write_json(folder / "statepoint.json", {"kind": case.kind, **case.values})
     record = {"case_id": case.case_id, "study": case.study, "status": "running", "start": store.now(),
-              "grid_point": case.grid_point, "pid": os.getpid(), "threads": numba.get_num_threads(),
-              "provenance": store.provenance()}
+              "grid_point": case.grid_point, "pid": os.getpid(), "provenance": store.provenance()}
     store.write_json(folder / "record.json", record)
     progress_path = folder / PROGRESS_FILE
     start = _time.perf_counter()
@@ -260,7 +253,7 @@ def _on_dask(todo: list, root: Path, scheduler: str):
         if blind:
             raise RuntimeError(f"Dask workers {', '.join(blind)} cannot see the workspace {root}: workers must "
                                f"share its filesystem (and have sph-workbench installed)")
-        futures = [client.submit(run_case, c, str(root), True, 1, pure=False, key=f"{c.study}-{c.case_id}")
+        futures = [client.submit(run_case, c, str(root), True, pure=False, key=f"{c.study}-{c.case_id}")
                    for c in todo]
         for future in as_completed(futures):
             yield future.result()
@@ -276,9 +269,8 @@ def _execute(todo: list, root: Path, n_jobs: int, scheduler: str | None):
         for case in todo:
             yield run_case(case, str(root))
     else:
-        threads = max(1, (os.cpu_count() or 1) // n_jobs)
         parallel = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-        yield from parallel(joblib.delayed(run_case)(c, str(root), True, threads) for c in todo)
+        yield from parallel(joblib.delayed(run_case)(c, str(root), True) for c in todo)
 
 
 def run_study(study: Study, root: Path, jobs: int | None = None, scheduler: str | None = None,
