@@ -51,9 +51,10 @@ FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "structure.i
 NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
-# us per particle-step ~ 0.5 (d/l0): the PCG iterations grow with the particles per depth
-# (benchmarks/speed.py on the 2-core development machine: 4-5 us at d/10, 14 us at d/20)
-US_PER_PARTICLE_STEP_PER_LAYER = 0.5
+# us per particle-step ~ 0.3 (d/l0): the PCG iterations grow with the particles per depth
+# (benchmarks/speed.py, one core of the idle 2-core development machine: 3.0 us at d/10,
+# 4.9-6.1 us at d/20)
+US_PER_PARTICLE_STEP_PER_LAYER = 0.3
 
 
 class StudyError(ValueError):
