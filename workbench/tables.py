@@ -39,9 +39,9 @@ def case_table(root, study: Study, every_metric: bool = False) -> pd.DataFrame:
         if every_metric:
             row.update({k: v for k, v in metrics.items()})
         row["l0"] = rec.get("l0", case.scene().spacing)
-        row["particles"] = rec.get("n_particles")
-        row["steps"] = rec.get("n_steps")
-        row["wall_s"] = rec.get("wall_seconds")
+        row["particles"] = rec.get("n_particles", np.nan)
+        row["steps"] = rec.get("n_steps", np.nan)
+        row["wall_s"] = rec.get("wall_seconds", np.nan)
         row["note"] = (rec.get("reason", "") if status[case.case_id] in ("failed", "interrupted")
                        else (rec.get("metrics_error") or ""))
         if rec.get("reused_from"):
