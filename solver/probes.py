@@ -116,4 +116,4 @@ def fluid_volume(x, y, m, n_fluid, length, h, rho0, bulk, l0):
     inner = cols[(cols >= 2.0 * h) & (cols <= length - 2.0 * h)]
     heights = np.array([surface_height(x, y, m, n_fluid, xc, h, rho0, bulk, 0.25 * l0) for xc in inner])
     heights = np.interp(cols, inner, heights)  # constant beyond the first and last inner column
-    return float(np.sum(heights) * l0 * length / (cols.size * l0))
+    return float(np.mean(heights) * length)

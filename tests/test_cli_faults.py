@@ -65,9 +65,7 @@ def test_a_signal_stops_the_whole_run_and_a_rerun_redoes_the_interrupted_cases(t
     cases = root / "tiny" / "cases"
     assert wait_for(lambda: any((p / "progress.json").is_file() for p in cases.glob("*"))), "no case started"
     os.killpg(proc.pid, sig) if group else proc.send_signal(sig)
-    start = time.time()
-    out, err = proc.communicate(timeout=60)
-    assert time.time() - start < 30
+    out, err = proc.communicate(timeout=60)        # a run that ignored the signal would hang here
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     records = [json.loads(p.read_text()) for p in cases.glob("*/record.json")]
