@@ -27,3 +27,29 @@ def volume(scene, snap) -> float:
     h = num.h_over_l0 * l0
     bulk = lattice_sum(l0, h, float(np.median(snap["m"])), num.rho0)
     return fluid_volume(snap["x"], snap["y"], snap["m"], snap["x"].size, scene.flume_length, h, num.rho0, bulk, l0)
+
+
+FLUME_STUDY = """
+[study]
+name = "{name}"
+scene = "flume"
+fidelity = "draft"
+duration = {duration}
+
+[scene]
+depth = 0.1
+length = 1.6
+crest_x = 0.5
+gauges = [0.5, 0.6, 0.7, 0.8]
+
+[grid]
+epsilon = {eps}
+{extra}
+"""
+
+
+def flume_study(tmp_path, name="tiny", duration=0.5, eps="[0.2, 0.3]", extra=""):
+    """A tiny flume study file (draft, 1.6 m, two amplitudes by default) in tmp_path."""
+    p = tmp_path / f"{name}.toml"
+    p.write_text(FLUME_STUDY.format(name=name, duration=duration, eps=eps, extra=extra))
+    return p

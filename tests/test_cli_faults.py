@@ -17,29 +17,10 @@ from workbench.cli import main
 from workbench.runner import run_study, select_cases
 from workbench.study import StudyError, load_study
 
-FLUME = """
-[study]
-name = "{name}"
-scene = "flume"
-fidelity = "draft"
-duration = {duration}
-
-[scene]
-depth = 0.1
-length = 1.6
-crest_x = 0.5
-gauges = [0.5, 0.6, 0.7, 0.8]
-
-[grid]
-epsilon = {eps}
-{extra}
-"""
-
+from conftest import flume_study
 
 def flume(tmp_path, name="tiny", duration=0.2, eps="[0.2, 0.3]", extra=""):
-    p = tmp_path / f"{name}.toml"
-    p.write_text(FLUME.format(name=name, duration=duration, eps=eps, extra=extra))
-    return p
+    return flume_study(tmp_path, name=name, duration=duration, eps=eps, extra=extra)
 
 
 def wait_for(predicate, seconds=240):

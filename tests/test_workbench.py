@@ -15,29 +15,11 @@ from workbench.cli import main
 from workbench.runner import run_study
 from workbench.study import StudyError, case_id, load_study
 
-TINY = """
-[study]
-name = "tiny"
-scene = "flume"
-fidelity = "draft"
-duration = {duration}
-
-[scene]
-depth = 0.1
-length = 1.6
-crest_x = 0.5
-gauges = [0.5, 0.6, 0.7, 0.8]
-
-[grid]
-epsilon = [0.2, 0.3]
-{extra}
-"""
+from conftest import flume_study
 
 
-def tiny(tmp_path, duration=0.5, extra="", name="tiny.toml"):
-    p = tmp_path / name
-    p.write_text(TINY.format(duration=duration, extra=extra))
-    return p
+def tiny(tmp_path, duration=0.5, extra=""):
+    return flume_study(tmp_path, duration=duration, extra=extra)
 
 
 def test_case_ids_are_stable_and_float_normalised():
