@@ -65,7 +65,7 @@ def run_case(case: Case, root: str, in_worker: bool = False) -> dict:
         stamp = _time.monotonic()
         if stamp - last[0] > 1.0 or t >= duration:
             last[0] = stamp
-            store.write_json(progress_path, {"t": t, "duration": duration, "wall": _time.perf_counter() - start})
+            store.write_json(progress_path, {"t": t, "duration": duration})
 
     try:
         scene = case.scene()
@@ -93,14 +93,13 @@ def run_case(case: Case, root: str, in_worker: bool = False) -> dict:
     except Interrupted as exc:
         record.update(status="interrupted", end=store.now(), wall_seconds=_time.perf_counter() - start,
                       reason=str(exc))
-        store.write_json(folder / "record.json", record)
-        progress_path.unlink(missing_ok=True)
         raise
     except Exception as exc:  # recorded, never fatal for the study
         record.update(status="failed", end=store.now(), wall_seconds=_time.perf_counter() - start,
                       reason=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
-    store.write_json(folder / "record.json", record)
-    progress_path.unlink(missing_ok=True)
+    finally:
+        store.write_json(folder / "record.json", record)
+        progress_path.unlink(missing_ok=True)
     return record
 
 
@@ -172,16 +171,23 @@ def select_cases(root: Path, study: Study, retry_failed: bool) -> list:
     return [c for c in study.cases if status[c.case_id] in wanted]
 
 
+def _record_interrupted(folder: Path, reason: str) -> bool:
+    """Turn a case record left as running (or interrupted by its own run) into an
+    interrupted one, and drop its progress file; False when the record says otherwise."""
+    (folder / PROGRESS_FILE).unlink(missing_ok=True)
+    rec = store.read_json(folder / "record.json")
+    if not rec or rec.get("status") not in ("running", "interrupted"):
+        return False
+    rec.update(status="interrupted", end=rec.get("end") or store.now(), reason=rec.get("reason") or reason)
+    store.write_json(folder / "record.json", rec)
+    return True
+
+
 def _settle_stale(root: Path, study: Study):
     """Under the lock no case can be running: a record that says so, and any progress
     file, is left over from a killed run."""
     for case in study.cases:
-        folder = store.case_dir(root, study.name, case.case_id)
-        (folder / PROGRESS_FILE).unlink(missing_ok=True)
-        rec = store.read_json(folder / "record.json")
-        if rec and rec.get("status") == "running":
-            rec.update(status="interrupted", reason="the run that held this case was killed")
-            store.write_json(folder / "record.json", rec)
+        _record_interrupted(store.case_dir(root, study.name, case.case_id), "the run that held this case was killed")
 
 
 def _reuse(root: Path, study: Study, todo: list) -> list:
@@ -314,20 +320,10 @@ def run_study(study: Study, root: Path, jobs: int | None = None, scheduler: str 
 
 
 def _mark_interrupted(root: Path, study: Study, todo: list, records: list) -> int:
+    """Record the cases in flight (not among ``records``) as interrupted; returns how many."""
     finished = {r["case_id"] for r in records}
-    n = 0
-    for case in todo:
-        if case.case_id in finished:
-            continue
-        path = store.case_dir(root, study.name, case.case_id) / "record.json"
-        rec = store.read_json(path)
-        if rec and rec.get("status") in ("running", "interrupted"):
-            rec.update(status="interrupted", end=rec.get("end") or store.now(),
-                       reason=rec.get("reason") or "stopped by Ctrl-C or SIGTERM")
-            store.write_json(path, rec)
-            (path.parent / PROGRESS_FILE).unlink(missing_ok=True)
-            n += 1
-    return n
+    return sum(_record_interrupted(store.case_dir(root, study.name, c.case_id), "stopped by Ctrl-C or SIGTERM")
+               for c in todo if c.case_id not in finished)
 
 
 def write_summary(root: Path, study: Study) -> Path | None:
@@ -366,7 +362,7 @@ def write_summary(root: Path, study: Study) -> Path | None:
         same = all(c.values.get(k) == v for c in study.cases)
         if same and k not in study.grid and isinstance(v, (int, float, str)) and not isinstance(v, bool):
             coords[k] = ((), v, coord_attrs(k))
-    summary = xr.Dataset({k: (dims, v, attrs[k]) for k, v in data.items() if k in attrs}, coords=coords)
+    summary = xr.Dataset({k: (dims, v, attrs[k]) for k, v in data.items()}, coords=coords)
     summary.attrs = {"Conventions": "CF-1.10", "title": f"summary of study {study.name}",
                      "source": f"sph-workbench {solver.__version__}", "history": f"{store.now()}: rebuilt",
                      "study_file": str(study.path), "study_file_content": study.text}

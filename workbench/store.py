@@ -219,9 +219,11 @@ def snapshot_dataset(case, result, depth: float) -> xr.Dataset:
     """The fluid particles' positions and pressure at each snapshot, float32 (a report's
     particle figure and animation read them)."""
     snaps = result.snapshots
+
     def stack(k):
         return np.asarray([s[k] for s in snaps], np.float32)
-    ds = xr.Dataset(
+
+    return xr.Dataset(
         data_vars={
             "x": (("frame", "particle"), stack("x"), {"units": "m", "long_name": "particle x from the flume's left end"}),
             "y": (("frame", "particle"), stack("y"), {"units": "m", "long_name": "particle height above the bed"}),
@@ -233,7 +235,6 @@ def snapshot_dataset(case, result, depth: float) -> xr.Dataset:
                "case_id": case.case_id, "depth": float(depth),
                "settings": json.dumps(result.settings, sort_keys=True, default=str)},
     )
-    return ds
 
 
 def write_snapshots(path: Path, ds: xr.Dataset):

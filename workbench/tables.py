@@ -37,7 +37,7 @@ def case_table(root, study: Study, every_metric: bool = False) -> pd.DataFrame:
         for column, name, scale in KEY_METRICS[study.kind]:
             row[column] = scaled(metrics[name], scale, depth, rho_g) if name in metrics else np.nan
         if every_metric:
-            row.update({k: v for k, v in metrics.items()})
+            row.update(metrics)
         row["l0"] = rec.get("l0", case.scene().spacing)
         row["particles"] = rec.get("n_particles", np.nan)
         row["steps"] = rec.get("n_steps", np.nan)

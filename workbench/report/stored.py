@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +46,7 @@ class StoredCase:
         """rho g d^2, the paper's force scale (N/m)."""
         return float(self.case.values.get("rho0", 1000.0)) * self.gravity * self.depth**2
 
-    @property
+    @cached_property
     def settings(self) -> dict:
         return json.loads(self.result.attrs["settings"]) if self.result is not None else {}
 
