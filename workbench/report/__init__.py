@@ -13,7 +13,8 @@ from pathlib import Path
 
 from .. import store
 from .animation import animate_case
-from .curtain import fig4_curtain_snapshots, fig5_transmitted_profiles, fig6_coefficients, fig_curtain_force
+from .curtain import (epsilons, fig4_curtain_snapshots, fig5_transmitted_profiles, fig6_coefficients,
+                      fig_curtain_force)
 from .stored import stored_cases
 from .style import save
 from .summary import write_summary
@@ -32,7 +33,7 @@ def figures(study, cases) -> dict:
     out = {"fig4_curtain_snapshots": fig4_curtain_snapshots(cases, study.report.get("snapshots")),
            "fig5_transmitted_profiles": fig5_transmitted_profiles(cases),
            "fig6_coefficients": fig6_coefficients(cases)}
-    eps = sorted({c.case.values["epsilon"] for c in cases})
+    eps = epsilons(cases)
     for number, e in zip((7, 8), (0.3, 0.6)):
         if any(abs(e - x) < 1e-9 for x in eps):
             out[f"fig{number}_curtain_force"] = fig_curtain_force(cases, e, number)

@@ -23,7 +23,7 @@ def _by(cases, **values):
     return [c for c in cases if all(abs(c.case.values.get(k, np.nan) - v) < 1e-9 for k, v in values.items())]
 
 
-def _epsilons(cases):
+def epsilons(cases):
     return sorted({c.case.values["epsilon"] for c in cases})
 
 
@@ -104,7 +104,7 @@ def fig5_transmitted_profiles(cases: list[StoredCase]):
     imms = _immersions(cases)
     fig, axes = figure(2, 2, figsize=(9.0, 6.0), sharex=True, sharey=True, squeeze=False)
     axes = axes.ravel()
-    eps_list = _epsilons(cases)
+    eps_list = epsilons(cases)
     for ax, imm in zip(axes, imms):
         for eps, colour in zip(eps_list, colours(len(eps_list))):
             hit = [c for c in _by(cases, epsilon=eps, immersion=imm) if c.complete]
@@ -141,7 +141,7 @@ def fig6_coefficients(cases: list[StoredCase]):
     """(a) Kt, (b) Kd, (c) Kr against d_immer/d for each epsilon, from crest heights (Eq.
     20) and from energy fluxes, with the paper's values and long-wave estimates."""
     fig, axes = figure(1, 3, figsize=(11.0, 3.8), sharex=True)
-    eps_list = _epsilons(cases)
+    eps_list = epsilons(cases)
     for eps, colour in zip(eps_list, colours(len(eps_list))):
         done = sorted((c for c in _by(cases, epsilon=eps) if c.complete),
                       key=lambda c: c.case.values["immersion"])
