@@ -8,34 +8,47 @@ first step and after each re-sort of the particles. A curtain's two
 particle groups are mutually invisible, and each is visible only from its own side, so
 fluid on one face never feels the other face's wall or dummies; nor does it feel the fluid
 on the other face (a pair whose line crosses the curtain above its tip), which would
-otherwise couple the two faces' densities and pressures through the wall.
+otherwise couple the two faces' densities and pressures through the wall. Across the tip
+that cut is not a switch: a pair whose line crosses the curtain's plane within ``band``
+above the tip has a weight falling linearly from 1 at the tip to 0 at tip + band, stored
+beside it in ``weight`` (1 for every other pair), and every operator scales the pair's
+mass by it. With a sharp cut, a particle beside the tip saw a neighbour across the curtain
+appear and vanish from one step to the next, and both faces' pressures jumped with it
+(``Numerics.tip_band``).
 """
 import numba
 import numpy as np
 
 
 @numba.njit(cache=True, inline="always")
-def visible(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip):
-    """May particles a and b interact? ``s`` is 0, or the side (-1 seaward, +1 lee) of a
-    curtain particle group; a group is seen only from its own side of the curtain, and two
-    others not through the curtain (between its tip and its top: it reaches above any
-    run-up)."""
+def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band):
+    """How much particles a and b see of each other, 0 to 1 (0: not at all). ``s`` is 0, or
+    the side (-1 seaward, +1 lee) of a curtain particle group; a group is seen only from
+    its own side of the curtain, and two others not through the curtain (it reaches above
+    any run-up), except within ``band`` above its tip, through which the weight falls
+    linearly from 1 to 0 (a sharp cut at the tip when band = 0)."""
     if sa == 0 and sb == 0:
         if (xa - curtain_x) * (xb - curtain_x) >= 0.0:
-            return True
-        return ya + (yb - ya) * (curtain_x - xa) / (xb - xa) < curtain_tip
+            return 1.0
+        above = ya + (yb - ya) * (curtain_x - xa) / (xb - xa) - curtain_tip
+        if above < 0.0:
+            return 1.0
+        if above >= band:
+            return 0.0
+        return 1.0 - above / band
     if sa != 0 and sb != 0:
-        return sa == sb
+        return 1.0 if sa == sb else 0.0
     if sa == 0:
-        return (xa - curtain_x) * sb > 0.0
-    return (xb - curtain_x) * sa > 0.0
+        return 1.0 if (xa - curtain_x) * sb > 0.0 else 0.0
+    return 1.0 if (xb - curtain_x) * sa > 0.0 else 0.0
 
 
 @numba.njit(cache=True)
-def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, radius, table):
+def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius, table, weight):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
-    wall) within ``radius``; returns ``(count, ok)``, ok False when a row overflowed
-    (particles clumped together: a blow-up)."""
+    wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``;
+    returns ``(count, ok)``, ok False when a row overflowed (particles clumped together: a
+    blow-up)."""
     n = x.size
     xmin, ymin = x.min(), y.min()
     ncx = int((x.max() - xmin) / radius) + 1
@@ -69,10 +82,14 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, radius, table
                         continue
                     dx = x[a] - x[b]
                     dy = y[a] - y[b]
-                    if dx * dx + dy * dy < r2 and visible(x[a], y[a], side[a], x[b], y[b], side[b], curtain_x, curtain_tip):
+                    if dx * dx + dy * dy >= r2:
+                        continue
+                    w = pair_weight(x[a], y[a], side[a], x[b], y[b], side[b], curtain_x, curtain_tip, band)
+                    if w > 0.0:
                         if k == max_nb:
                             return count, False
                         table[a, k] = b
+                        weight[a, k] = w
                         k += 1
         count[a] = k
     return count, True

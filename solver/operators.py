@@ -12,7 +12,7 @@ from .pressure import mirror_jump
 
 
 @numba.njit(cache=True)
-def predictor(x, y, u, v, m, n_fluid, table, count, h, nu, rho0, gravity, dt, us, vs, xs, ys):
+def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity, dt, us, vs, xs, ys):
     """Prediction step, Eqs (3)-(5): u* = u + (g + nu0 lap u) dt, r* = r + u* dt.
 
     The laminar viscous term is Eq. (17) with mu = rho0 nu0 and densities rho0 (its
@@ -27,7 +27,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, h, nu, rho0, gravity, dt, us
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = 2.0 * nu * m[b] / rho0 * kernel_dwdr(r, h) / r
+                f = 2.0 * nu * weight[a, k] * m[b] / rho0 * kernel_dwdr(r, h) / r
                 ax += f * (u[a] - u[b])
                 ay += f * (v[a] - v[b])
         us[a] = u[a] + ax * dt
@@ -37,7 +37,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, h, nu, rho0, gravity, dt, us
 
 
 @numba.njit(cache=True)
-def density_and_divergence(x, y, u, v, m, n_active, table, count, h, wet, mirrored, rho0, rho, div):
+def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet, mirrored, rho0, rho, div):
     """One pass for the summation density, Eq. (12) (self term included), and the
     velocity divergence of the "mixed" PPE source, for fluid and wall particles.
 
@@ -56,9 +56,10 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, h, wet, mirror
             dx = x[a] - x[b]
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
-            s += wet[b] * m[b] * kernel_w(r, h)
+            mb = weight[a, k] * m[b]
+            s += wet[b] * mb * kernel_w(r, h)
             if not mirrored[b] and r > 1e-12:
-                f = m[b] / rho0 * kernel_dwdr(r, h) / r
+                f = mb / rho0 * kernel_dwdr(r, h) / r
                 dv += f * ((u[b] - u[a]) * dx + (v[b] - v[a]) * dy)
         rho[a] = s
         div[a] = dv
@@ -91,8 +92,8 @@ def renormalise(mxx, mxy, myx, myy, sx, sy):
 
 
 @numba.njit(cache=True)
-def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0, mirrored, normal, us, vs,
-                      neumann, tangent, wet, gx, gy):
+def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, corrected, rho0, mirrored, normal, us,
+                      vs, neumann, tangent, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
     ``corrected`` the difference form sum_b V_b (P_b - P_a) grad W renormalised by the
     kernel's first moment (Bonet & Lok 1999), with V_b = m_b/rho0 and divided by rho0.
@@ -120,15 +121,16 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, h, corrected, rho0
                 pb = p[b]
                 if mirrored[b]:
                     pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx, dy, normal[b, 0], normal[b, 1], neumann, tangent)
+                mb = weight[a, k] * m[b]
                 if corrected:
-                    vb = wet[b] * m[b] / rho0
+                    vb = wet[b] * mb / rho0
                     f = vb * (pb - p[a]) * dw
                     mxx -= vb * dx * dx * dw
                     mxy -= vb * dx * dy * dw
                     myx -= vb * dy * dx * dw
                     myy -= vb * dy * dy * dw
                 else:
-                    f = m[b] * (pa + pb / (rho[b] * rho[b])) * dw
+                    f = mb * (pa + pb / (rho[b] * rho[b])) * dw
                 sx += f * dx
                 sy += f * dy
         if corrected:
@@ -160,7 +162,7 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
 
 
 @numba.njit(cache=True)
-def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, h, rho0, out):
+def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, weight, h, rho0, out):
     """Pressure of wall particles from their fluid neighbours: the Shepard average of
     P_f + grad P_f . (r_w - r_f) with the fluid's pressure gradient (rho0 gx, rho0 gy) of
     this step (Adami et al. 2012 take grad P = rho0 g, which misses the dynamic part);
@@ -175,14 +177,14 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, h, rho0, out):
                 continue
             dx = x[a] - x[b]
             dy = y[a] - y[b]
-            w = kernel_w(math.sqrt(dx * dx + dy * dy), h)
+            w = weight[a, j] * kernel_w(math.sqrt(dx * dx + dy * dy), h)
             s += w * (p[b] + rho0 * (gx[b] * dx + gy[b] * dy))
             ws += w
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
 
 
 @numba.njit(cache=True)
-def shift_particles(x, y, m, n_fluid, table, count, h, surface, coefficient, rho0):
+def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coefficient, rho0):
     """Particle shifting (Lind et al. 2012): r_a -= D grad C_a with C the kernel sum
     sum_b (m_b/rho0) W_ab and D = coefficient * h^2, which moves particles from crowded to
     sparse regions and keeps the distribution regular. Particles on or next to the free
@@ -205,7 +207,7 @@ def shift_particles(x, y, m, n_fluid, table, count, h, surface, coefficient, rho
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = m[b] / rho0 * kernel_dwdr(r, h) / r
+                f = weight[a, k] * m[b] / rho0 * kernel_dwdr(r, h) / r
                 gx += f * dx
                 gy += f * dy
         if not near_surface:
@@ -217,7 +219,7 @@ def shift_particles(x, y, m, n_fluid, table, count, h, surface, coefficient, rho
 
 
 @numba.njit(cache=True)
-def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, h, surface, strength, rho0):
+def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, surface, strength, rho0):
     """Free-surface velocity filter: u_a += strength (u~_a - u_a) on the free-surface
     particles, with u~_a the value at r_a of the linear field that fits the fluid
     neighbours (their Shepard average, less the renormalised velocity gradient times the
@@ -250,7 +252,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, h, surface, st
             dx = x[a] - x[b]
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
-            vb = m[b] / rho0
+            vb = weight[a, k] * m[b] / rho0
             w = vb * kernel_w(r, h)
             su += w * (u[b] - u[a])
             sv += w * (v[b] - v[a])

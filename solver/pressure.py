@@ -33,7 +33,7 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
 
 
 @numba.njit(cache=True)
-def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, table, count, h, unknown,
+def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, table, count, weight, h, unknown,
                  n_unknown, known, neumann, tangent):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
@@ -84,7 +84,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
                 continue
             r = math.sqrt(r2)
             rs = rho[a] + rho[b]
-            coef = -8.0 * m[a] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
+            coef = -8.0 * m[a] * weight[a, k] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
             if mirrored[b]:
                 bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx, dy, normal[b, 0], normal[b, 1],
                                                      neumann, tangent)

@@ -108,6 +108,13 @@ class Numerics:
                   the paper's 0.1 Pa between iterates is ~5e-5 of rho g d at d = 0.2 m)
     ppe_max_iterations  the solve fails (a blow-up) past this many iterations
     shifting      particle-shifting coefficient A of D = A h^2 (Lind et al. 2012), 0 = off
+    tip_band      height (in l0) above a curtain's tip through which fluid on its two faces
+                  fades from seeing each other fully (at the tip) to not at all
+                  (``neighbours.pair_weight``); 0 = a sharp cut at the tip, through which a
+                  pair near the tip flickers in and out of view from step to step. In still
+                  water at d_immer/d = 0.75 (draft) the cut made each face's thrust jump by
+                  ~40% of rho g h_w^2/2 from one step to the next and the net force scatter
+                  by 0.19 rho g d^2; with 2 the scatter is 0.1% and 0.001 rho g d^2
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
     surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
                   relaxes to the linear fit of its neighbours' (0 = off, the paper).
@@ -130,6 +137,7 @@ class Numerics:
     gradient: str = "corrected"
     position_update: str = "centred"
     shifting: float = 0.2
+    tip_band: float = 2.0
     dummy_layers: int = 3
     surface_filter: float = 2.0
     gravity: float = 9.81
@@ -139,10 +147,11 @@ class Numerics:
     def paper(cls, **changes) -> "Numerics":
         """The paper's scheme as printed: density-invariance source (10), symmetric
         gradient (14), wall particles in the PPE with dummies at the wall's pressure
-        (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), no shifting."""
+        (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), no shifting,
+        a sharp cut between the curtain's faces at its tip."""
         base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
                     surface_pressure="zero", surface_threshold=0.01, position_update="centred", shifting=0.0,
-                    surface_filter=0.0)
+                    surface_filter=0.0, tip_band=0.0)
         base.update(changes)
         return cls(**base)
 
@@ -173,6 +182,9 @@ class Numerics:
             _fail("numerics.ppe_max_iterations", self.ppe_max_iterations, "must be an integer >= 1")
         if not 0.0 <= self.shifting <= 1.0:
             _fail("numerics.shifting", self.shifting, "must lie in [0, 1]")
+        if not 0.0 <= self.tip_band <= 2.0 * self.h_over_l0:
+            _fail("numerics.tip_band", self.tip_band,
+                  f"must lie in [0, {2.0 * self.h_over_l0:g}] (in l0: the kernel's reach)")
         if not self.surface_filter >= 0.0:
             _fail("numerics.surface_filter", self.surface_filter, "must be >= 0 (0 = off; in sqrt(l0/g))")
         if not 2 <= self.dummy_layers <= 6:

@@ -85,6 +85,7 @@ class ISPHState:
         self.us, self.vs = self.u.copy(), self.v.copy()
         self.div = np.zeros(self.na)
         self.table = np.zeros((self.na, MAX_NEIGHBOURS), np.int64)
+        self.weight = np.zeros((self.na, MAX_NEIGHBOURS))
         self.count = np.zeros(self.na, np.int64)
         self.surface = np.zeros(self.na, bool)
         self.dummies = np.flatnonzero(self.kind == DUMMY)
@@ -117,8 +118,8 @@ class ISPHState:
 
     def _neighbours(self, x, y):
         parts = self.p_
-        self.count, ok = build_neighbours(x, y, self.side, self.na, parts.curtain_x, parts.curtain_tip, 2.0 * self.h,
-                                          self.table)
+        self.count, ok = build_neighbours(x, y, self.side, self.na, parts.curtain_x, parts.curtain_tip,
+                                          self.num.tip_band * self.l0, 2.0 * self.h, self.table, self.weight)
         if not ok:
             raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
         self.fresh_table = False
@@ -136,13 +137,13 @@ class ISPHState:
             self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t)
         # The predictor's viscous term uses the table of r* of the step before (within a
         # fifth of l0 of r(t)); every later pass uses a table at r*, within exactly 2h.
-        predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, h,
+        predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, self.weight, h,
                   num.viscosity, num.rho0, num.gravity, dt, self.us, self.vs, self.xs, self.ys)
         self._neighbours(self.xs, self.ys)
         if not paper_walls:
             wall_wetness(self.ys, nf, na, self.table, self.count, self.l0, self.mirror, self.wet)
-        density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, h, self.wet,
-                               self.mirrored, num.rho0, self.rho, self.div)
+        density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, self.weight, h,
+                               self.wet, self.mirrored, num.rho0, self.rho, self.div)
         rho_a = self.rho[:na]
         self.surface = rho_a < (1.0 - num.surface_threshold) * num.rho0
         if not paper_walls:
@@ -158,7 +159,7 @@ class ISPHState:
             p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal, self.wet,
-            na, self.table, self.count, h, unknown, interior.size, p, neumann, tangent)
+            na, self.table, self.count, self.weight, h, unknown, interior.size, p, neumann, tangent)
         m_i, rho_i = self.m[interior], rho_a[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if num.source == "mixed":
@@ -172,21 +173,21 @@ class ISPHState:
         if paper_walls:
             w = self.mirror[self.dummies]
             p[self.dummies] = p[w]
-        pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, h,
+        pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, self.weight, h,
                           num.gradient == "corrected", num.rho0, self.mirrored, self.normal, self.us, self.vs, neumann,
                           tangent, self.wet, self.gx, self.gy)
         corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
                   nf, dt, num.position_update == "centred")
         if num.surface_filter > 0.0:
             strength = min(1.0, dt / (num.surface_filter * np.sqrt(self.l0 / num.gravity)))
-            filter_surface_velocity(self.xs, self.ys, self.u, self.v, self.m, nf, self.table, self.count, h,
-                                    self.surface, strength, num.rho0)
+            filter_surface_velocity(self.xs, self.ys, self.u, self.v, self.m, nf, self.table, self.count,
+                                    self.weight, h, self.surface, strength, num.rho0)
         if num.shifting > 0.0:
-            shift_particles(self.x, self.y, self.m, nf, self.table, self.count, h, self.surface, num.shifting,
-                            num.rho0)
+            shift_particles(self.x, self.y, self.m, nf, self.table, self.count, self.weight, h, self.surface,
+                            num.shifting, num.rho0)
         if not paper_walls:
             walls = self.walls
-            wall_pressure(self.xs, self.ys, p, self.gx, self.gy, nf, walls, self.table, self.count, h, num.rho0,
-                          self.wall_out)
+            wall_pressure(self.xs, self.ys, p, self.gx, self.gy, nf, walls, self.table, self.count, self.weight, h,
+                          num.rho0, self.wall_out)
             p[walls] = self.wall_out
         return StepInfo(its, res, int(self.surface[:nf].sum()))

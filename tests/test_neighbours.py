@@ -16,12 +16,16 @@ def curtain_particles(immersion):
     return scene, build_particles(scene)
 
 
-def neighbour_pairs(scene, p):
+def neighbour_pairs(scene, p, band=None):
+    """The neighbour pairs (a, b) and their weights, with the scene's tip band or ``band`` (m)."""
     radius = 2.0 * scene.numerics.h_over_l0 * scene.spacing
+    band = scene.numerics.tip_band * scene.spacing if band is None else band
     table = np.zeros((p.x.size, MAX_NEIGHBOURS), np.int64)
-    count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, radius, table)
+    weight = np.zeros((p.x.size, MAX_NEIGHBOURS))
+    count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, band, radius, table,
+                                 weight)
     assert ok
-    return radius, {(a, int(b)) for a in range(p.n_active) for b in table[a, :count[a]]}
+    return radius, {(a, int(table[a, k])): weight[a, k] for a in range(p.n_active) for k in range(count[a])}
 
 
 def test_cell_list_finds_every_pair_within_the_kernel_away_from_the_curtain():
@@ -34,20 +38,33 @@ def test_cell_list_finds_every_pair_within_the_kernel_away_from_the_curtain():
         assert {b for (i, b) in pairs if i == a} == brute
 
 
-def test_no_fluid_pair_reaches_through_the_curtain():
-    scene, p = curtain_particles(0.5)
-    _, pairs = neighbour_pairs(scene, p)
-    fluid = p.n_fluid
-    across_above, across_below = 0, 0
-    for a, b in pairs:
-        if a < fluid and b < fluid and (p.x[a] - p.curtain_x) * (p.x[b] - p.curtain_x) < 0:
+def crossing_heights(p, pairs):
+    """Height above the tip at which each fluid pair's line crosses the curtain's plane,
+    and the pair's weight, for the pairs that cross it."""
+    out = []
+    for (a, b), w in pairs.items():
+        if a < p.n_fluid and b < p.n_fluid and (p.x[a] - p.curtain_x) * (p.x[b] - p.curtain_x) < 0:
             y_cross = p.y[a] + (p.y[b] - p.y[a]) * (p.curtain_x - p.x[a]) / (p.x[b] - p.x[a])
-            across_above += y_cross > p.curtain_tip
-            across_below += y_cross < p.curtain_tip
+            out.append((y_cross - p.curtain_tip, w))
+    return np.array(out)
+
+
+def test_no_fluid_pair_reaches_through_the_curtain_above_the_tip_band():
+    scene, p = curtain_particles(0.5)
     assert p.curtain_tip == scene.curtain_tip
-    assert across_above == 0
-    assert across_below > 20                   # water under the curtain stays one fluid
+    band = scene.numerics.tip_band * scene.spacing
+    above, w = crossing_heights(p, neighbour_pairs(scene, p)[1]).T
+    assert np.all(above < band)
+    assert np.sum(above < 0) > 20                   # water under the curtain stays one fluid
+    assert np.all(w[above < 0] == 1.0)
+    # through the band the weight falls linearly from 1 at the tip to 0 at tip + band
+    faded = above >= 0
+    assert np.sum(faded) > 20
+    np.testing.assert_allclose(w[faded], 1.0 - above[faded] / band, atol=1e-12)
+    # with no band, the cut is sharp at the tip
+    above0, w0 = crossing_heights(p, neighbour_pairs(scene, p, band=0.0)[1]).T
+    assert np.all(above0 < 0) and np.all(w0 == 1.0)
     # and a fluid particle sees only its own face's wall particles
-    for a, b in pairs:
-        if a < fluid and p.side[b] != 0:
+    for a, b in neighbour_pairs(scene, p)[1]:
+        if a < p.n_fluid and p.side[b] != 0:
             assert (p.x[a] - p.curtain_x) * p.side[b] > 0

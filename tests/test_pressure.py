@@ -1,5 +1,5 @@
-"""The pressure Poisson equation (paper Eqs 10, 16) on a disordered particle set: the
-matrix is symmetric positive definite, the preconditioned CG agrees with a direct sparse
+"""The pressure Poisson equation (paper Eqs 10, 16) on a disordered particle set around a
+curtain (its tip band's weighted pairs included): the matrix is symmetric positive definite, the preconditioned CG agrees with a direct sparse
 solve, and the corrected pressure gradient is exact for a linear field."""
 import numpy as np
 import pytest
@@ -18,9 +18,10 @@ D = 0.2
 
 @pytest.fixture(scope="module")
 def disordered():
-    """A 1 m tank of still water at draft with the fluid shaken by up to 0.2 l0, and the
-    fields the PPE is assembled from (densities, surface flags, unknowns)."""
-    scene = solver.Scene(depth=D, wave=None, length=1.0, fidelity="draft")
+    """A 1 m tank of still water at draft with a curtain half-way down at its middle, the
+    fluid shaken by up to 0.2 l0, and the fields the PPE is assembled from (densities,
+    surface flags, unknowns, the tip band's pair weights)."""
+    scene = solver.Scene(depth=D, wave=None, structure=solver.Curtain(0.5, 0.5), length=1.0, fidelity="draft")
     num, l0 = scene.numerics, scene.spacing
     h = num.h_over_l0 * l0
     p = build_particles(scene)
@@ -29,20 +30,23 @@ def disordered():
     x[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
     y[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
     table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
-    count, ok = build_neighbours(x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 2 * h, table)
+    weight = np.zeros((p.n_active, MAX_NEIGHBOURS))
+    count, ok = build_neighbours(x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, num.tip_band * l0, 2 * h, table,
+                                 weight)
     assert ok
     mirrored = p.kind != FLUID
     wet = np.ones(p.size)
     rho = np.full(p.size, num.rho0)
     div = np.zeros(p.n_active)
-    density_and_divergence(x, y, p.u, p.v, p.m, p.n_active, table, count, h, wet, mirrored, num.rho0, rho, div)
+    density_and_divergence(x, y, p.u, p.v, p.m, p.n_active, table, count, weight, h, wet, mirrored, num.rho0, rho, div)
     surface = rho[:p.n_active] < (1 - num.surface_threshold) * num.rho0
     surface[p.n_fluid:] = True
     interior = np.flatnonzero(~surface)
     unknown = np.full(p.size, -1, np.int64)
     unknown[interior] = np.arange(interior.size)
-    return dict(scene=scene, p=p, x=x, y=y, table=table, count=count, rho=rho, mirrored=mirrored, wet=wet, h=h,
-                interior=interior, unknown=unknown)
+    assert np.any((weight > 0) & (weight < 1))
+    return dict(scene=scene, p=p, x=x, y=y, table=table, count=count, weight=weight, rho=rho, mirrored=mirrored,
+                wet=wet, h=h, interior=interior, unknown=unknown)
 
 
 def ppe_matrix(s, dt=1e-3):
@@ -52,8 +56,8 @@ def ppe_matrix(s, dt=1e-3):
     us, vs = np.zeros(p.size), np.full(p.size, -num.gravity * dt)
     known = num.rho0 * num.gravity * np.clip(D - s["y"], 0, None)
     indptr, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
-                                             s["wet"], p.n_active, s["table"], s["count"], s["h"], s["unknown"],
-                                             s["interior"].size, known, num.rho0 / dt, num.rho0)
+                                             s["wet"], p.n_active, s["table"], s["count"], s["weight"], s["h"],
+                                             s["unknown"], s["interior"].size, known, num.rho0 / dt, num.rho0)
     n = s["interior"].size
     return sp.csr_matrix((data, indices, indptr), shape=(n, n)), indptr, indices, data, bc
 
@@ -90,7 +94,7 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
     gx, gy = np.zeros(p.n_fluid), np.zeros(p.n_fluid)
     none = np.zeros(p.size, bool)
     zero = np.zeros(p.size)
-    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["h"], True,
+    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"], True,
                       num.rho0, none, p.normal, zero, zero, 0.0, 0.0, np.ones(p.size), gx, gy)
     fluid = np.arange(p.n_fluid)
     only_fluid = np.array([np.all(s["table"][a, :s["count"][a]] < p.n_fluid) for a in fluid])
@@ -99,6 +103,6 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
     np.testing.assert_allclose(gy[only_fluid] * num.rho0, c, rtol=1e-9)
     # the paper's symmetric form (14) is not exact there: the check can fail
     sx, sy = np.zeros(p.n_fluid), np.zeros(p.n_fluid)
-    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["h"], False,
+    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"], False,
                       num.rho0, none, p.normal, zero, zero, 0.0, 0.0, np.ones(p.size), sx, sy)
     assert np.max(np.abs(sy[only_fluid] * num.rho0 - c)) > 0.01 * abs(c)

@@ -55,17 +55,18 @@ def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():
     m = np.full(n, 1000.0 * L0 * L0)
     h = 2 * L0
     table = np.zeros((n, MAX_NEIGHBOURS), np.int64)
-    count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, np.inf, 2 * h, table)
+    weight = np.zeros((n, MAX_NEIGHBOURS))
+    count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, np.inf, 0.0, 2 * h, table, weight)
     assert ok
     surface = y > D - 2 * L0
     u, v = 0.3 + 2.0 * x - 1.0 * y, -0.1 + 0.5 * x + 3.0 * y          # linear flow, s^-1
     u1, v1 = u.copy(), v.copy()
-    filter_surface_velocity(x, y, u1, v1, m, n, table, count, h, surface, 1.0, 1000.0)
+    filter_surface_velocity(x, y, u1, v1, m, n, table, count, weight, h, surface, 1.0, 1000.0)
     inside = surface & (x > 3 * h) & (x < 0.4 - 3 * h)
     assert np.abs(u1 - u)[inside].max() < 1e-12 and np.abs(v1 - v)[inside].max() < 1e-12
     i, j = np.round(x / L0 - 0.5), np.round(y / L0 - 0.5)
     noise = 0.01 * np.cos(np.pi * i) * np.cos(np.pi * j)                # +-1 cm/s, particle to particle
     un, vn = noise.copy(), np.zeros(n)
-    filter_surface_velocity(x, y, un, vn, m, n, table, count, h, surface, 0.5, 1000.0)
+    filter_surface_velocity(x, y, un, vn, m, n, table, count, weight, h, surface, 0.5, 1000.0)
     assert np.abs(un[inside]).max() < 0.7 * 0.01                        # 0.64 when written
     assert np.array_equal(un[~surface], noise[~surface])               # the bulk is untouched
