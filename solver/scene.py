@@ -87,6 +87,18 @@ class Numerics:
                   is always an interior unknown, never a surface one. Default 0.005: with
                   h = 2 l0 the third layer is 0.8% light and its truncated Laplacian
                   otherwise pulls the pressure below it down by ~10%
+    surface_anchor  a particle lighter than (1 - surface_threshold) rho0 but not lighter than
+                  (1 - surface_anchor) rho0 is a free-surface particle only beside one
+                  that is, as the third layer lies beside the second
+                  (``operators.free_surface``; taken as surface_threshold when smaller:
+                  the density test alone). Default 0.05 (the top two layers of a flat
+                  surface are 33% and 9% light): a particle deep in the water that the flow
+                  has drawn 0.5-1% light (in a wall's corner as a steep wave runs up it;
+                  beside a curtain's face as the water is drawn under its tip) was flagged,
+                  its pressure set to a surface value, and the force jumped for a step: by
+                  up to 1.2 rho g d^2 on the wall (eps = 0.3, d = 1 m, paper fidelity), and
+                  the curtain's step-to-step noise fell from 0.127 to 0.027 rho g d^2
+                  (eps = 0.3, d_immer/d = 0.75, draft)
     surface_pressure  "zero" (paper) or "hydrostatic": rho0 g times the particle's depth
                   below a flat surface of the same density; P = 0 on the two flagged
                   layers would put the surface ~1.5 l0 too deep
@@ -128,6 +140,7 @@ class Numerics:
     h_over_l0: float = 2.0
     viscosity: float = 1.0e-6
     surface_threshold: float = 0.005
+    surface_anchor: float = 0.05
     source: str = "mixed"
     density_relaxation: float = 0.3
     ppe_tolerance: float = 1.0e-5
@@ -150,7 +163,8 @@ class Numerics:
         (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), no shifting,
         a sharp cut between the curtain's faces at its tip."""
         base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
-                    surface_pressure="zero", surface_threshold=0.01, position_update="centred", shifting=0.0,
+                    surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, position_update="centred",
+                    shifting=0.0,
                     surface_filter=0.0, tip_band=0.0)
         base.update(changes)
         return cls(**base)
@@ -164,6 +178,8 @@ class Numerics:
             _fail("numerics.viscosity", self.viscosity, "must be >= 0 m2 s-1")
         if not 0.0 < self.surface_threshold < 0.5:
             _fail("numerics.surface_threshold", self.surface_threshold, "must lie in (0, 0.5) (paper: 0.01)")
+        if not 0.0 < self.surface_anchor < 0.5:
+            _fail("numerics.surface_anchor", self.surface_anchor, "must lie in (0, 0.5) (paper: the threshold)")
         if self.source not in ("density", "mixed"):
             _fail("numerics.source", self.source, 'must be "density" (paper) or "mixed"')
         if not 0.0 <= self.density_relaxation <= 1.0:

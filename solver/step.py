@@ -8,8 +8,8 @@ import numpy as np
 
 from .kernel import kernel_w
 from .neighbours import build_neighbours
-from .operators import (corrector, density_and_divergence, filter_surface_velocity, predictor, pressure_gradient,
-                        shift_particles, wall_pressure, wall_wetness)
+from .operators import (corrector, density_and_divergence, filter_surface_velocity, free_surface, predictor,
+                        pressure_gradient, shift_particles, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
 from .pressure import assemble_ppe, solve_pcg
 from .scene import Numerics
@@ -145,8 +145,11 @@ class ISPHState:
         density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, self.weight, h,
                                self.wet, self.mirrored, num.rho0, self.rho, self.div)
         rho_a = self.rho[:na]
-        self.surface = rho_a < (1.0 - num.surface_threshold) * num.rho0
-        if not paper_walls:
+        free_surface(self.rho, nf, na, self.table, self.count, (1.0 - num.surface_threshold) * num.rho0,
+                     (1.0 - max(num.surface_anchor, num.surface_threshold)) * num.rho0, self.surface)
+        if paper_walls:
+            self.surface[nf:] = rho_a[nf:] < (1.0 - num.surface_threshold) * num.rho0
+        else:
             self.surface[nf:] = True  # wall particles are boundary, not unknowns
         interior = np.flatnonzero(~self.surface)
         unknown = np.full(self.x.size, -1, np.int64)

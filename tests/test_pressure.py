@@ -8,7 +8,7 @@ import scipy.sparse.linalg as spla
 
 import solver
 from solver.neighbours import build_neighbours
-from solver.operators import density_and_divergence, pressure_gradient
+from solver.operators import density_and_divergence, free_surface, pressure_gradient
 from solver.particles import FLUID, build_particles
 from solver.pressure import assemble_ppe, solve_pcg
 from solver.step import MAX_NEIGHBOURS
@@ -106,3 +106,31 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
     pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"], False,
                       num.rho0, none, p.normal, zero, zero, 0.0, 0.0, np.ones(p.size), sx, sy)
     assert np.max(np.abs(sy[only_fluid] * num.rho0 - c)) > 0.01 * abs(c)
+
+
+def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down():
+    """operators.free_surface: on a still lattice the top three layers are Dirichlet
+    particles (33%, 9% and 0.8% light); a particle deep down drawn 1% light stays an
+    unknown, as the density test alone (surface_anchor = surface_threshold) would not."""
+    scene = solver.Scene(depth=D, wave=None, length=1.0, fidelity="draft")
+    num, l0 = scene.numerics, scene.spacing
+    h = num.h_over_l0 * l0
+    p = build_particles(scene)
+    table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
+    weight = np.zeros((p.n_active, MAX_NEIGHBOURS))
+    count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 2 * h, table, weight)
+    rho = np.full(p.size, num.rho0)
+    density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, np.ones(p.size),
+                           p.kind != FLUID, num.rho0, rho, np.zeros(p.n_active))
+    loose, anchor = (1 - num.surface_threshold) * num.rho0, (1 - num.surface_anchor) * num.rho0
+    flags = np.zeros(p.n_active, bool)
+    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, flags)
+    fluid_y = p.y[:p.n_fluid]
+    np.testing.assert_array_equal(flags[:p.n_fluid], fluid_y > D - 3 * l0)
+    assert not flags[p.n_fluid:].any()
+    deep = int(np.argmin(np.abs(p.x[:p.n_fluid] - 0.5) + np.abs(fluid_y - 0.3 * D)))
+    rho[deep] = 0.99 * num.rho0
+    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, flags)
+    assert not flags[deep]
+    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, loose, flags)
+    assert flags[deep]
