@@ -101,12 +101,15 @@ def read_json(path: Path) -> dict | None:
 
 
 def git_state() -> dict:
-    """Commit and dirty flag of the code that runs, when it lives in a git checkout."""
+    """Commit and dirty flag of the code that runs, when it lives in a git checkout: dirty
+    when the solver, the workbench or pyproject.toml differ from the commit (results kept in
+    the checkout, such as a workspace under benchmarks/, do not count)."""
     here = Path(__file__).resolve().parent
+    code = [str(here), str(here.parent / "solver"), str(here.parent / "pyproject.toml")]
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True,
                                 timeout=10).stdout.strip()
-        dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+        dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *code], cwd=here,
                                     capture_output=True, text=True, timeout=10).stdout.strip())
     except (OSError, subprocess.SubprocessError):
         return {"commit": "unknown", "dirty": None}
@@ -137,6 +140,22 @@ def save_study(root: Path, study):
 
 def saved_study(root: Path, name: str) -> dict | None:
     return read_json(root / name / "study.json")
+
+
+def spacing_key(l0: float) -> float:
+    """l0 as a key of the measured costs (equal spacings from different arithmetic agree)."""
+    return round(float(l0), 12)
+
+
+def measured_costs(root: Path) -> dict:
+    """us per particle-step of every done case in the workspace, as it ran:
+    {spacing_key(l0): {case id: us}} (``study.estimate_cost`` reads it)."""
+    costs: dict = {}
+    for path in root.glob("*/cases/*/record.json"):
+        rec = read_json(path)
+        if rec and rec.get("status") == "done" and rec.get("us_per_particle_step"):
+            costs.setdefault(spacing_key(rec["l0"]), {})[rec["case_id"]] = rec["us_per_particle_step"]
+    return costs
 
 
 def case_status(root: Path, study: str, cid: str, snapshots: bool = False) -> str:
