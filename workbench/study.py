@@ -29,8 +29,11 @@ from pathlib import Path
 import numpy as np
 
 import solver
+from solver.particles import build_particles
 from solver.scene import FIDELITY_DEPTH_FRACTION, SceneError
 from solver.waves import exact_solitary_wave
+
+from .store import spacing_key
 
 STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
 KINDS = ("wall", "curtain", "flume")
@@ -42,8 +45,9 @@ SCENE_KEYS_BY_KIND = {"wall": _PLAIN_SCENE, "flume": _PLAIN_SCENE, "curtain": se
 # units of the keys a grid or summary carries (UDUNITS); keys without units are absent
 KEY_UNITS = {"depth": "m", "length": "m", "epsilon": "1", "immersion": "1", "curtain_x": "m", "crest_x": "m",
              "l0": "m", "duration": "s", "courant": "1", "h_over_l0": "1", "viscosity": "m2 s-1",
-             "surface_threshold": "1", "density_relaxation": "1", "ppe_tolerance": "1", "ppe_max_iterations": "1",
-             "shifting": "1", "dummy_layers": "1", "surface_filter": "1", "gravity": "m s-2", "rho0": "kg m-3"}
+             "surface_threshold": "1", "surface_anchor": "1", "surface_blend": "1", "tip_band": "1", "density_relaxation": "1",
+             "ppe_tolerance": "1", "ppe_max_iterations": "1", "shifting": "1", "dummy_layers": "1", "surface_filter": "1",
+             "gravity": "m s-2", "rho0": "kg m-3"}
 # the solver's field names (solver.SceneError.field) -> the study file's keys
 FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "structure.immersion": "immersion",
               "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth", "length": "length", "l0": "l0",
@@ -51,10 +55,14 @@ FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "structure.i
 NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
-# us per particle-step ~ 0.3 (d/l0): the PCG iterations grow with the particles per depth
-# (benchmarks/speed.py, one core of the idle 2-core development machine: 3.0 us at d/10,
-# 4.9-6.1 us at d/20)
-US_PER_PARTICLE_STEP_PER_LAYER = 0.3
+# (particles per depth d/l0, us per particle-step) of a whole step on one core: the PCG
+# iterations grow with resolution (benchmarks/speed.py, curtain scene, idle 2-core
+# development machine, benchmarks/results/speed.txt); interpolated log-log in between
+STEP_COST_US = ((10.0, 3.0), (20.0, 6.1), (40.0, 9.6))
+# time-averaged fastest particle of a run over eps sqrt(g d): 0.96-1.2 over the 17 paper runs
+# (wall eps 0.3-0.75, curtain eps 0.3 and 0.6), below the sqrt(g l0) floor of the time step
+# for smaller eps
+WAVE_SPEED_PER_EPSILON = 1.1
 
 
 class StudyError(ValueError):
@@ -334,13 +342,31 @@ def parse_study(text: str, path, fidelity: str | None = None) -> Study:
     return study
 
 
-def estimate_cost(case: Case) -> dict:
-    """Particles, steps and core-seconds a case will take (a rough a-priori estimate)."""
+def step_cost_us(layers: float, measured: list | tuple = ()) -> float:
+    """us per particle-step at ``layers`` = d/l0 particles per depth: the median of
+    ``measured`` (done cases at this spacing, as they ran) when there are any, else
+    ``STEP_COST_US`` interpolated log-log (and extrapolated along its end segments)."""
+    if len(measured):
+        return float(np.median(measured))
+    n, us = np.log(np.array(STEP_COST_US)).T
+    x = np.log(layers)
+    k = int(np.clip(np.searchsorted(n, x) - 1, 0, len(n) - 2))
+    return float(np.exp(us[k] + (us[k + 1] - us[k]) * (x - n[k]) / (n[k + 1] - n[k])))
+
+
+def estimate_cost(case: Case, measured: dict | None = None) -> dict:
+    """Particles, steps and core-seconds a case will take: the particles counted as the
+    scene builds them; the steps from the time-step limit dt = C l0 / V (Eq. 18) with V
+    the larger of ``WAVE_SPEED_PER_EPSILON`` eps sqrt(g d) and the floor sqrt(g l0); the
+    cost of a particle-step from the other done cases at the same spacing (``measured``:
+    ``spacing_key(l0)`` -> {case id: us per particle-step as it ran}) or else the
+    benchmark's (``STEP_COST_US``)."""
     scene = case.scene()
     d, l0 = scene.depth, scene.spacing
-    n = int(scene.flume_length * d / l0**2 * 1.15)
+    n = build_particles(scene).size
     g = scene.numerics.gravity
-    speed = max((case.values["epsilon"] + 0.3) * np.sqrt(g * d), np.sqrt(g * l0))
-    steps = int(case.duration / (scene.numerics.courant * l0 / speed))
-    us = US_PER_PARTICLE_STEP_PER_LAYER * d / l0
-    return {"particles": n, "steps": steps, "core_seconds": n * steps * us * 1e-6}
+    speed = max(WAVE_SPEED_PER_EPSILON * case.values["epsilon"] * np.sqrt(g * d), np.sqrt(g * l0))
+    steps = int(np.ceil(case.duration / (scene.numerics.courant * l0 / speed)))
+    others = [us for cid, us in (measured or {}).get(spacing_key(l0), {}).items() if cid != case.case_id]
+    us = step_cost_us(d / l0, others)
+    return {"particles": n, "steps": steps, "us": us, "core_seconds": n * steps * us * 1e-6}
