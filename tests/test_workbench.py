@@ -13,7 +13,7 @@ import xarray as xr
 from workbench import store
 from workbench.cli import main
 from workbench.runner import run_study
-from workbench.study import StudyError, case_id, load_study
+from workbench.study import StudyError, case_id, estimate_cost, load_study
 
 from conftest import flume_study
 
@@ -71,6 +71,13 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
     study = load_study(str(tiny(tmp_path)))
     records = run_study(study, root, jobs=2)
     assert sorted(r["status"] for r in records) == ["done", "done"]
+    for case in study.cases:                        # the dry run's estimate, against the run
+        ran = next(r for r in records if r["case_id"] == case.case_id)
+        cost = estimate_cost(case, store.measured_costs(root))
+        assert cost["particles"] == ran["n_particles"]
+        assert cost["steps"] == pytest.approx(ran["n_steps"], rel=0.3)
+        other = next(r for r in records if r["case_id"] != case.case_id)
+        assert cost["us"] == pytest.approx(other["us_per_particle_step"])   # the other case's, as it ran
     assert run_study(study, root, jobs=2) == []
     assert "nothing to run" in capsys.readouterr().err
     victim = study.cases[1]

@@ -78,12 +78,16 @@ def _dry_run(root, study, retry_failed) -> int:
     todo = {c.case_id for c in select_cases(root, study, retry_failed)}
     print(format_table(case_table(root, study)))
     total = 0.0
+    measured = store.measured_costs(root)
     for case in study.cases:
-        cost = estimate_cost(case)
+        cost = estimate_cost(case, measured)
         if case.case_id in todo:
             total += cost["core_seconds"]
-        print(f"{case.case_id}: ~{cost['particles']} particles, ~{cost['steps']} steps, "
-              f"~{cost['core_seconds'] / 60:.1f} core-minutes")
+        ran = store.read_json(store.case_dir(root, study.name, case.case_id) / "record.json") or {}
+        actual = (f"; ran {ran['n_particles']} particles, {ran['n_steps']} steps, {ran['wall_seconds'] / 60:.1f} min "
+                  f"({100 * (cost['core_seconds'] / ran['wall_seconds'] - 1):+.0f}%)" if ran.get("status") == "done" else "")
+        print(f"{case.case_id}: ~{cost['particles']} particles, ~{cost['steps']} steps at ~{cost['us']:.1f} us, "
+              f"~{cost['core_seconds'] / 60:.1f} core-minutes{actual}")
     print(f"{len(todo)} of {len(study.cases)} cases to run, ~{total / 60:.1f} core-minutes in all")
     return 0
 
