@@ -43,12 +43,21 @@ def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band):
     return 1.0 if (xb - curtain_x) * sa > 0.0 else 0.0
 
 
+@numba.njit(cache=True, inline="always")
+def row_weight(weight, a, k, weighted):
+    """The weight of a's k-th pair, where ``weighted`` = weight[a, -1] says whether a's row
+    holds any weight below 1 (``build_neighbours``)."""
+    return weight[a, k] if weighted else 1.0
+
+
 @numba.njit(cache=True)
 def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius, table, weight):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
-    wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``;
-    returns ``(count, ok)``, ok False when a row overflowed (particles clumped together: a
-    blow-up)."""
+    wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``; the
+    last column of ``weight`` (one wider than ``table``) is 1 where a's row holds a weight
+    below 1, else 0, so that the operators read the weights of those rows only
+    (``row_weight``); returns ``(count, ok)``, ok False when a row overflowed (particles
+    clumped together: a blow-up)."""
     n = x.size
     xmin, ymin = x.min(), y.min()
     ncx = int((x.max() - xmin) / radius) + 1
@@ -73,6 +82,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius,
         cx = int((x[a] - xmin) / radius)
         cy = int((y[a] - ymin) / radius)
         k = 0
+        partial = 0.0
         for ix in range(max(cx - 1, 0), min(cx + 2, ncx)):
             for iy in range(max(cy - 1, 0), min(cy + 2, ncy)):
                 c = ix * ncy + iy
@@ -90,6 +100,9 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius,
                             return count, False
                         table[a, k] = b
                         weight[a, k] = w
+                        if w < 1.0:
+                            partial = 1.0
                         k += 1
         count[a] = k
+        weight[a, max_nb] = partial
     return count, True

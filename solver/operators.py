@@ -8,6 +8,7 @@ import numba
 import numpy as np
 
 from .kernel import kernel_dwdr, kernel_w
+from .neighbours import row_weight
 from .pressure import mirror_jump
 
 
@@ -19,6 +20,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity
     density factors differ from rho0 by the ~1% the projection allows; nu0 = 1e-6 m2/s
     makes the whole term small). Walls and dummies have u = 0 (no slip)."""
     for a in range(n_fluid):
+        weighted = weight[a, -1] != 0.0
         ax = 0.0
         ay = -gravity
         for k in range(count[a]):
@@ -27,7 +29,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = 2.0 * nu * weight[a, k] * m[b] / rho0 * kernel_dwdr(r, h) / r
+                f = 2.0 * nu * row_weight(weight, a, k, weighted) * m[b] / rho0 * kernel_dwdr(r, h) / r
                 ax += f * (u[a] - u[b])
                 ay += f * (v[a] - v[b])
         us[a] = u[a] + ax * dt
@@ -49,6 +51,7 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
     PPE's Neumann condition instead."""
     w0 = kernel_w(0.0, h)
     for a in range(n_active):
+        weighted = weight[a, -1] != 0.0
         s = m[a] * w0
         dv = 0.0
         for k in range(count[a]):
@@ -56,7 +59,7 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
             dx = x[a] - x[b]
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
-            mb = weight[a, k] * m[b]
+            mb = row_weight(weight, a, k, weighted) * m[b]
             s += wet[b] * mb * kernel_w(r, h)
             if not mirrored[b] and r > 1e-12:
                 f = mb / rho0 * kernel_dwdr(r, h) / r
@@ -132,6 +135,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, correct
     summation density understates the water's. A ``mirrored`` boundary neighbour carries
     a's pressure continued by the PPE's boundary condition (``pressure.mirror_jump``)."""
     for a in range(n_fluid):
+        weighted = weight[a, -1] != 0.0
         pa = p[a] / (rho[a] * rho[a])
         gxa = gx[a]
         gya = gy[a]
@@ -151,7 +155,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, correct
                 pb = p[b]
                 if mirrored[b]:
                     pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx, dy, normal[b, 0], normal[b, 1], neumann, tangent)
-                mb = weight[a, k] * m[b]
+                mb = row_weight(weight, a, k, weighted) * m[b]
                 if corrected:
                     vb = wet[b] * mb / rho0
                     f = vb * (pb - p[a]) * dw
@@ -199,6 +203,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, weight, h, rho0
     zero for a dry wall particle."""
     for k in range(walls.size):
         a = walls[k]
+        weighted = weight[a, -1] != 0.0
         s = 0.0
         ws = 0.0
         for j in range(count[a]):
@@ -207,7 +212,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, weight, h, rho0
                 continue
             dx = x[a] - x[b]
             dy = y[a] - y[b]
-            w = weight[a, j] * kernel_w(math.sqrt(dx * dx + dy * dy), h)
+            w = row_weight(weight, a, j, weighted) * kernel_w(math.sqrt(dx * dx + dy * dy), h)
             s += w * (p[b] + rho0 * (gx[b] * dx + gy[b] * dy))
             ws += w
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
@@ -223,6 +228,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coeffici
     dy_out = np.zeros(n_fluid)
     diff = coefficient * h * h
     for a in range(n_fluid):
+        weighted = weight[a, -1] != 0.0
         if surface[a]:
             continue
         gx = 0.0
@@ -237,7 +243,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coeffici
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = weight[a, k] * m[b] / rho0 * kernel_dwdr(r, h) / r
+                f = row_weight(weight, a, k, weighted) * m[b] / rho0 * kernel_dwdr(r, h) / r
                 gx += f * dx
                 gy += f * dy
         if not near_surface:
@@ -260,6 +266,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, sur
     du = np.zeros(n_fluid)
     dv = np.zeros(n_fluid)
     for a in range(n_fluid):
+        weighted = weight[a, -1] != 0.0
         if not surface[a]:
             continue
         su = 0.0
@@ -282,7 +289,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, sur
             dx = x[a] - x[b]
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
-            vb = weight[a, k] * m[b] / rho0
+            vb = row_weight(weight, a, k, weighted) * m[b] / rho0
             w = vb * kernel_w(r, h)
             su += w * (u[b] - u[a])
             sv += w * (v[b] - v[a])

@@ -20,6 +20,7 @@ import numba
 import numpy as np
 
 from .kernel import kernel_dwdr
+from .neighbours import row_weight
 
 
 @numba.njit(cache=True, inline="always")
@@ -65,6 +66,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
     data = np.zeros(indptr[-1])
     bc = np.zeros(n_unknown)
     for a in range(n_active):
+        weighted = weight[a, -1] != 0.0
         i = unknown[a]
         if i < 0:
             continue
@@ -84,7 +86,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
                 continue
             r = math.sqrt(r2)
             rs = rho[a] + rho[b]
-            coef = -8.0 * m[a] * weight[a, k] * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
+            coef = -8.0 * m[a] * row_weight(weight, a, k, weighted) * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
             if mirrored[b]:
                 bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx, dy, normal[b, 0], normal[b, 1],
                                                      neumann, tangent)

@@ -85,7 +85,7 @@ class ISPHState:
         self.us, self.vs = self.u.copy(), self.v.copy()
         self.div = np.zeros(self.na)
         self.table = np.zeros((self.na, MAX_NEIGHBOURS), np.int64)
-        self.weight = np.zeros((self.na, MAX_NEIGHBOURS))
+        self.weight = np.zeros((self.na, MAX_NEIGHBOURS + 1))
         self.count = np.zeros(self.na, np.int64)
         self.surface = np.zeros(self.na, bool)
         self.blend = np.zeros(self.na)

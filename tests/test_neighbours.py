@@ -21,7 +21,7 @@ def neighbour_pairs(scene, p, band=None):
     radius = 2.0 * scene.numerics.h_over_l0 * scene.spacing
     band = scene.numerics.tip_band * scene.spacing if band is None else band
     table = np.zeros((p.x.size, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((p.x.size, MAX_NEIGHBOURS))
+    weight = np.zeros((p.x.size, MAX_NEIGHBOURS + 1))
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, band, radius, table,
                                  weight)
     assert ok

@@ -30,7 +30,7 @@ def disordered():
     x[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
     y[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
     table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((p.n_active, MAX_NEIGHBOURS))
+    weight = np.zeros((p.n_active, MAX_NEIGHBOURS + 1))
     count, ok = build_neighbours(x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, num.tip_band * l0, 2 * h, table,
                                  weight)
     assert ok
@@ -119,7 +119,7 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down()
     h = num.h_over_l0 * l0
     p = build_particles(scene)
     table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((p.n_active, MAX_NEIGHBOURS))
+    weight = np.zeros((p.n_active, MAX_NEIGHBOURS + 1))
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 2 * h, table, weight)
     rho = np.full(p.size, num.rho0)
     density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, np.ones(p.size),

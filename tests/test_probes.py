@@ -55,7 +55,7 @@ def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():
     m = np.full(n, 1000.0 * L0 * L0)
     h = 2 * L0
     table = np.zeros((n, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((n, MAX_NEIGHBOURS))
+    weight = np.zeros((n, MAX_NEIGHBOURS + 1))
     count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, np.inf, 0.0, 2 * h, table, weight)
     assert ok
     surface = y > D - 2 * L0
