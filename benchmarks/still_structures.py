@@ -27,7 +27,7 @@ from test_curtain_still_water import D, G, RHO, still_faces, step_scatter  # noq
 def line(name, sea, lee, ref, bed, seconds):
     curtain = name.startswith("curtain")
     faces = [("sea", sea)] + ([("lee", lee)] if curtain else [])
-    if ref > 0:
+    if ref > 1e-9 * RHO * G * D**2:
         text = "  ".join(f"{k} {f.mean() / ref:.4f} (scatter {100 * step_scatter(f) / ref:.2f}%)" for k, f in faces)
     else:  # the tip at the still-water level: nothing is wetted
         text = "  ".join(f"{k} {f.mean() / (RHO * G * D**2):.5f} rho g d^2" for k, f in faces)

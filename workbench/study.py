@@ -57,8 +57,9 @@ STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "d
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
 # (particles per depth d/l0, us per particle-step) of a whole step on one core: the PCG
 # iterations grow with resolution (benchmarks/speed.py, curtain scene, idle 2-core
-# development machine, benchmarks/results/speed.txt); interpolated log-log in between
-STEP_COST_US = ((10.0, 3.0), (20.0, 6.1), (40.0, 9.6))
+# development machine, benchmarks/results/speed.txt; d/40 measured before the surface
+# anchor); interpolated log-log in between
+STEP_COST_US = ((10.0, 3.15), (20.0, 5.85), (40.0, 9.6))
 # time-averaged fastest particle of a run over eps sqrt(g d): 0.96-1.2 over the 17 paper runs
 # (wall eps 0.3-0.75, curtain eps 0.3 and 0.6), below the sqrt(g l0) floor of the time step
 # for smaller eps
