@@ -69,32 +69,23 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
 
 
 @numba.njit(cache=True)
-def free_surface(rho, n_fluid, n_active, table, count, loose, anchor, upper, surface, blend):
+def free_surface(rho, n_fluid, n_active, table, count, loose, anchor, surface):
     """Free-surface (Dirichlet) flags of the fluid particles, paper section 4.2: a particle
     lighter than ``anchor`` is on the surface (the top two layers of a flat surface are 33%
     and 9% light at h = 2 l0); one lighter than ``loose`` only when such a particle is among
     its neighbours (the third layer, 0.8% light). Water deep below the surface that the flow
     has drawn a little light (0.5-1%, beside a wall or a curtain's tip) stays unknown:
     flagged, it would pull the pressure around it to its density's surface value for a
-    step. Boundary particles are left unflagged here.
-
-    ``blend`` is 0, or for an unknown particle beside an anchor and lighter than ``upper``,
-    rises linearly from 0 at ``upper`` to 1 at ``loose``: how far ``step`` pins its
-    pressure to its density's surface value, so that a particle crossing ``loose`` does
-    not switch between the two at once."""
+    step. Boundary particles are left unflagged here."""
     for a in range(n_active):
         surface[a] = a < n_fluid and rho[a] < anchor
-        blend[a] = 0.0
     for a in range(n_fluid):
-        if surface[a] or rho[a] >= upper:
+        if surface[a] or rho[a] >= loose:
             continue
         for k in range(count[a]):
             b = table[a, k]
             if b < n_fluid and rho[b] < anchor:
-                if rho[a] < loose:
-                    surface[a] = True
-                else:
-                    blend[a] = (upper - rho[a]) / (upper - loose)
+                surface[a] = True
                 break
 
 

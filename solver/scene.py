@@ -102,17 +102,6 @@ class Numerics:
     surface_pressure  "zero" (paper) or "hydrostatic": rho0 g times the particle's depth
                   below a flat surface of the same density; P = 0 on the two flagged
                   layers would put the surface ~1.5 l0 too deep
-    surface_blend  width, in units of surface_threshold, of a density band above the
-                  free-surface threshold through which an unknown particle beside the
-                  surface is pinned more and more to its surface pressure (weight b/(1-b)
-                  of its own row, b rising from 0 to 1 across the band), so that a particle
-                  crossing the threshold changes its pressure smoothly; 0 = off (default).
-                  Measured at draft (the structures issue's harness): 0.4 takes the
-                  step-to-step force noise from 3.2% to 1.4% of the peak on the wall at
-                  eps = 0.6 and from 11.6% to 4.5% on the curtain at d_immer/d = 0.5, and
-                  saves 20-50% of the PCG iterations, but a crest over 20 d loses 0.6% more
-                  and eps = 0.6 runs up 0.9% less (1.0: noise 0.9% and 3.0%, crest loss
-                  6.0% against 4.1%, run-up at eps = 0.1 -4.0% against -1.4%)
     source        PPE source: "density" is the paper's density invariance (Eq. 10);
                   "mixed" adds the velocity divergence to a fraction
                   ``density_relaxation`` of the density term (Asai et al. 2012)
@@ -158,7 +147,6 @@ class Numerics:
     ppe_max_iterations: int = 2000
     walls: str = "mirror"
     surface_pressure: str = "hydrostatic"
-    surface_blend: float = 0.0
     gradient: str = "corrected"
     position_update: str = "centred"
     shifting: float = 0.2
@@ -192,9 +180,6 @@ class Numerics:
             _fail("numerics.surface_threshold", self.surface_threshold, "must lie in (0, 0.5) (paper: 0.01)")
         if not 0.0 < self.surface_anchor < 0.5:
             _fail("numerics.surface_anchor", self.surface_anchor, "must lie in (0, 0.5) (paper: the threshold)")
-        if not 0.0 <= self.surface_blend <= 1.0 / self.surface_threshold - 1.0:
-            _fail("numerics.surface_blend", self.surface_blend,
-                  f"must lie in [0, {1.0 / self.surface_threshold - 1.0:g}] (its band ends at or below rho0)")
         if self.source not in ("density", "mixed"):
             _fail("numerics.source", self.source, 'must be "density" (paper) or "mixed"')
         if not 0.0 <= self.density_relaxation <= 1.0:

@@ -88,7 +88,6 @@ class ISPHState:
         self.weight = np.zeros((self.na, MAX_NEIGHBOURS + 1))
         self.count = np.zeros(self.na, np.int64)
         self.surface = np.zeros(self.na, bool)
-        self.blend = np.zeros(self.na)
         self.dummies = np.flatnonzero(self.kind == DUMMY)
         self.gx = np.zeros(self.nf)
         self.gy = np.full(self.nf, -numerics.gravity)  # grad P / rho0 of the step before: hydrostatic
@@ -146,10 +145,8 @@ class ISPHState:
         density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, self.weight, h,
                                self.wet, self.mirrored, num.rho0, self.rho, self.div)
         rho_a = self.rho[:na]
-        loose = (1.0 - num.surface_threshold) * num.rho0
-        free_surface(self.rho, nf, na, self.table, self.count, loose,
-                     (1.0 - max(num.surface_anchor, num.surface_threshold)) * num.rho0,
-                     loose + num.surface_blend * num.surface_threshold * num.rho0, self.surface, self.blend)
+        free_surface(self.rho, nf, na, self.table, self.count, (1.0 - num.surface_threshold) * num.rho0,
+                     (1.0 - max(num.surface_anchor, num.surface_threshold)) * num.rho0, self.surface)
         if paper_walls:
             self.surface[nf:] = rho_a[nf:] < (1.0 - num.surface_threshold) * num.rho0
         else:
@@ -170,13 +167,6 @@ class ISPHState:
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if num.source == "mixed":
             rhs -= m_i * self.div[interior] / dt
-        blended = np.flatnonzero(self.blend[interior] > 0.0)
-        if blended.size:  # pin P towards its surface value by b/(1 - b) times the row's own weight
-            b = self.blend[interior[blended]]
-            pin = data[indptr[blended]] * np.minimum(b / np.maximum(1.0 - b, 1e-12), 1e6)
-            data[indptr[blended]] += pin
-            if num.surface_pressure == "hydrostatic":
-                rhs[blended] += pin * self.surface_layer.pressure(rho_i[blended])
         solution = np.ascontiguousarray(p[interior])
         its, res = solve_pcg(indptr, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations)
         if its > num.ppe_max_iterations or not np.isfinite(res):

@@ -111,9 +111,7 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
 def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down():
     """operators.free_surface: on a still lattice the top three layers are Dirichlet
     particles (33%, 9% and 0.8% light); a particle deep down drawn 1% light stays an
-    unknown, as the density test alone (surface_anchor = surface_threshold) would not.
-    Below the flagged layers the blend weight of Numerics.surface_blend rises linearly
-    from 0 at the band's top to 1 at the threshold, beside the surface only."""
+    unknown, as the density test alone (surface_anchor = surface_threshold) would not."""
     scene = solver.Scene(depth=D, wave=None, length=1.0, fidelity="draft")
     num, l0 = scene.numerics, scene.spacing
     h = num.h_over_l0 * l0
@@ -125,22 +123,14 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down()
     density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, np.ones(p.size),
                            p.kind != FLUID, num.rho0, rho, np.zeros(p.n_active))
     loose, anchor = (1 - num.surface_threshold) * num.rho0, (1 - num.surface_anchor) * num.rho0
-    flags, blend = np.zeros(p.n_active, bool), np.zeros(p.n_active)
-    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, loose, flags, blend)
+    flags = np.zeros(p.n_active, bool)
+    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, flags)
     fluid_y = p.y[:p.n_fluid]
     np.testing.assert_array_equal(flags[:p.n_fluid], fluid_y > D - 3 * l0)
-    assert not flags[p.n_fluid:].any() and not blend.any()
+    assert not flags[p.n_fluid:].any()
     deep = int(np.argmin(np.abs(p.x[:p.n_fluid] - 0.5) + np.abs(fluid_y - 0.3 * D)))
     rho[deep] = 0.99 * num.rho0
-    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, loose, flags, blend)
+    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, flags)
     assert not flags[deep]
-    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, loose, loose, flags, blend)
+    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, loose, flags)
     assert flags[deep]
-    # a band up to rho0: the light particle deep down and the water below the fourth layer
-    # get no weight; a second-layer particle made only 0.3% light (beside the first) does
-    upper = num.rho0
-    below = int(np.argmin(np.abs(p.x[:p.n_fluid] - 0.5) + np.abs(fluid_y - (D - 1.5 * l0))))
-    rho[below] = 0.997 * num.rho0
-    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, upper, flags, blend)
-    assert not flags[below] and blend[below] == pytest.approx((upper - rho[below]) / (upper - loose))
-    assert blend[deep] == 0.0 and np.all(blend[:p.n_fluid][fluid_y < D - 5 * l0] == 0.0)

@@ -147,15 +147,17 @@ def spacing_key(l0: float) -> float:
     return round(float(l0), 12)
 
 
-def measured_costs(root: Path) -> dict:
-    """us per particle-step of every done case in the workspace, as it ran:
+def measured_costs(root: Path, latest: int = 8) -> dict:
+    """us per particle-step of the ``latest`` done cases at each spacing in the workspace
+    (by end time: the code and the machine as they are now), as they ran:
     {spacing_key(l0): {case id: us}} (``study.estimate_cost`` reads it)."""
-    costs: dict = {}
+    done: dict = {}
     for path in root.glob("*/cases/*/record.json"):
         rec = read_json(path)
         if rec and rec.get("status") == "done" and rec.get("us_per_particle_step"):
-            costs.setdefault(spacing_key(rec["l0"]), {})[rec["case_id"]] = rec["us_per_particle_step"]
-    return costs
+            done.setdefault(spacing_key(rec["l0"]), []).append((rec.get("end", ""), rec["case_id"],
+                                                                rec["us_per_particle_step"]))
+    return {key: {cid: us for _, cid, us in sorted(runs)[-latest:]} for key, runs in done.items()}
 
 
 def case_status(root: Path, study: str, cid: str, snapshots: bool = False) -> str:
