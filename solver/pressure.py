@@ -44,7 +44,9 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
     before along the wall (``mirror_jump``; ``normal`` masks the axes; neumann = rho0/dt
     and tangent = rho0, or both 0 for the homogeneous condition of the paper's dummies);
     its known part moves to the right-hand side (on tangential axes u* would add a spurious
-    (rho0/dt) u_t dx). Other known neighbours (the free surface) contribute A_ab known_b."""
+    (rho0/dt) u_t dx). Other known neighbours (the free surface) contribute A_ab known_b.
+    A_ab carries the pair's weight (``neighbours.pair_weight``: below 1 only across a
+    curtain's tip band), the same from either end, so the matrix stays symmetric."""
     indptr = np.zeros(n_unknown + 1, np.int64)
     for a in range(n_active):
         i = unknown[a]

@@ -95,10 +95,10 @@ class Numerics:
                   surface are 33% and 9% light): a particle deep in the water that the flow
                   has drawn 0.5-1% light (in a wall's corner as a steep wave runs up it;
                   beside a curtain's face as the water is drawn under its tip) was flagged,
-                  its pressure set to a surface value, and the force jumped for a step: by
-                  up to 1.2 rho g d^2 on the wall (eps = 0.3, d = 1 m, paper fidelity), and
-                  the curtain's step-to-step noise fell from 0.127 to 0.027 rho g d^2
-                  (eps = 0.3, d_immer/d = 0.75, draft)
+                  its pressure set to a surface value, and the force jumped for a step, by
+                  up to 1.2 rho g d^2 on the wall (eps = 0.3, d = 1 m, paper fidelity). With
+                  the anchor the curtain's step-to-step noise fell from 0.127 to 0.027
+                  rho g d^2 (eps = 0.3, d_immer/d = 0.75, draft)
     surface_pressure  "zero" (paper) or "hydrostatic": rho0 g times the particle's depth
                   below a flat surface of the same density; P = 0 on the two flagged
                   layers would put the surface ~1.5 l0 too deep
