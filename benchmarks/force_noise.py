@@ -4,7 +4,8 @@ numbers of the structures issue (#11) in rho g d^2:
     python benchmarks/force_noise.py [--workspace benchmarks/results/paper_runs] [STUDY ...]
 
   before    std of the force before the wave reaches the structure (its first 0.8 s at
-            d = 0.2 m; a fifth of the run at d = 1 m): noise in water that is still there
+            d = 0.2 m, the curtain scene; a fifth of the run otherwise): noise in water that
+            is still there
   noise     step-to-step noise of the whole record, std(successive differences) / sqrt 2
   raw max   the largest stored (per-step) force
   mean max  the largest tau/4 running mean
@@ -32,7 +33,7 @@ def case_numbers(path: Path) -> dict:
     record = json.loads((path / "record.json").read_text())
     with xr.open_dataset(path / "result.nc") as ds:
         t, f = ds["t"].values, ds["force"].values
-    d = 1.0 if record["l0"] > 0.03 else 0.2
+    d = json.loads((path / "statepoint.json").read_text())["depth"]
     f = f / (RHO * G * d * d)
     tau = np.sqrt(d / G)
     quiet = t < (0.8 if d == 0.2 else 0.2 * t[-1])
