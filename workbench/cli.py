@@ -115,7 +115,7 @@ def _study(args, root) -> int:
     print(f"summary: {root / study.name / 'summary.nc'}")
     if not args.no_report:
         _report(root, study, args.out)
-    if study.fidelity == "draft":
+    if study.fidelity == "draft" and not any("l0" in c.values for c in study.cases):  # an l0 overrides fidelity
         print(f"(draft fidelity, l0 = d/10; for the paper's l0 = d/20: workbench study {args.name} --fidelity paper)")
     failed = sum(s == "failed" for s in statuses(root, study).values())
     if failed:
