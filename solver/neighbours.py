@@ -50,7 +50,7 @@ def row_weight(weight, a, k, weighted):
     return weight[a, k] if weighted else 1.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius, table, weight):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
     wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``; the
@@ -78,7 +78,8 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius,
     r2 = radius * radius
     max_nb = table.shape[1]
     count = np.zeros(n_active, np.int64)
-    for a in range(n_active):
+    overflow = np.zeros(n_active, np.bool_)
+    for a in numba.prange(n_active):
         cx = int((x[a] - xmin) / radius)
         cy = int((y[a] - ymin) / radius)
         k = 0
@@ -97,7 +98,8 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius,
                     w = pair_weight(x[a], y[a], side[a], x[b], y[b], side[b], curtain_x, curtain_tip, band)
                     if w > 0.0:
                         if k == max_nb:
-                            return count, False
+                            overflow[a] = True
+                            break
                         table[a, k] = b
                         weight[a, k] = w
                         if w < 1.0:
@@ -105,4 +107,4 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius,
                         k += 1
         count[a] = k
         weight[a, max_nb] = partial
-    return count, True
+    return count, not overflow.any()

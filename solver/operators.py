@@ -12,14 +12,14 @@ from .neighbours import row_weight
 from .pressure import mirror_jump
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity, dt, us, vs, xs, ys):
     """Prediction step, Eqs (3)-(5): u* = u + (g + nu0 lap u) dt, r* = r + u* dt.
 
     The laminar viscous term is Eq. (17) with mu = rho0 nu0 and densities rho0 (its
     density factors differ from rho0 by the ~1% the projection allows; nu0 = 1e-6 m2/s
     makes the whole term small). Walls and dummies have u = 0 (no slip)."""
-    for a in range(n_fluid):
+    for a in numba.prange(n_fluid):
         weighted = weight[a, -1] != 0.0
         ax = 0.0
         ay = -gravity
@@ -38,7 +38,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity
         ys[a] = y[a] + vs[a] * dt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet, mirrored, rho0, rho, div):
     """One pass for the summation density, Eq. (12) (self term included), and the
     velocity divergence of the "mixed" PPE source, for fluid and wall particles.
@@ -50,7 +50,7 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
     mirrored boundary particles move with a and drop out of it: the wall acts through the
     PPE's Neumann condition instead."""
     w0 = kernel_w(0.0, h)
-    for a in range(n_active):
+    for a in numba.prange(n_active):
         weighted = weight[a, -1] != 0.0
         s = m[a] * w0
         dv = 0.0
@@ -115,7 +115,7 @@ def renormalise(mxx, mxy, myx, myy, sx, sy):
     return sx, sy, False
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, corrected, rho0, mirrored, normal, us,
                       vs, neumann, tangent, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
@@ -125,7 +125,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, correct
     surface, where (14) supplies only about half of the hydrostatic support and the
     summation density understates the water's. A ``mirrored`` boundary neighbour carries
     a's pressure continued by the PPE's boundary condition (``pressure.mirror_jump``)."""
-    for a in range(n_fluid):
+    for a in numba.prange(n_fluid):
         weighted = weight[a, -1] != 0.0
         pa = p[a] / (rho[a] * rho[a])
         gxa = gx[a]
@@ -166,14 +166,14 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, correct
         gy[a] = sy
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
     """Correction and position update, Eqs (6)-(8): u(t+1) = u* - dt (grad P / rho)_a with
     the gradient taken at the predicted positions r* = (xs, ys); then
     r(t+1) = r(t) + (u(t) + u(t+1)) dt/2 (Eq. 8, ``centred``) or r(t+1) = r* + dt (u(t+1) - u*),
     the displacement the PPE's density target assumes. ``x, y, u, v`` hold r(t), u(t) on
     entry and r(t+1), u(t+1) on return."""
-    for a in range(n_fluid):
+    for a in numba.prange(n_fluid):
         un = us[a] - dt * gx[a]
         vn = vs[a] - dt * gy[a]
         if centred:
@@ -186,13 +186,13 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
         v[a] = vn
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, weight, h, rho0, out):
     """Pressure of wall particles from their fluid neighbours: the Shepard average of
     P_f + grad P_f . (r_w - r_f) with the fluid's pressure gradient (rho0 gx, rho0 gy) of
     this step (Adami et al. 2012 take grad P = rho0 g, which misses the dynamic part);
     zero for a dry wall particle."""
-    for k in range(walls.size):
+    for k in numba.prange(walls.size):
         a = walls[k]
         weighted = weight[a, -1] != 0.0
         s = 0.0
@@ -209,7 +209,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, weight, h, rho0
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coefficient, rho0):
     """Particle shifting (Lind et al. 2012): r_a -= D grad C_a with C the kernel sum
     sum_b (m_b/rho0) W_ab and D = coefficient * h^2, which moves particles from crowded to
@@ -218,7 +218,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coeffici
     dx_out = np.zeros(n_fluid)
     dy_out = np.zeros(n_fluid)
     diff = coefficient * h * h
-    for a in range(n_fluid):
+    for a in numba.prange(n_fluid):
         weighted = weight[a, -1] != 0.0
         if surface[a]:
             continue
@@ -245,7 +245,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coeffici
         y[a] += dy_out[a]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, surface, strength, rho0):
     """Free-surface velocity filter: u_a += strength (u~_a - u_a) on the free-surface
     particles, with u~_a the value at r_a of the linear field that fits the fluid
@@ -256,7 +256,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, sur
     lone surface particle no restoring force) is relaxed away."""
     du = np.zeros(n_fluid)
     dv = np.zeros(n_fluid)
-    for a in range(n_fluid):
+    for a in numba.prange(n_fluid):
         weighted = weight[a, -1] != 0.0
         if not surface[a]:
             continue

@@ -10,9 +10,16 @@ which is symmetric (A_ab = A_ba) and diagonally dominant: an SPD M-matrix. Bound
 particles outside the unknowns are "mirrored": seen from row a they carry P_a continued
 by the Neumann condition of the projection, so their terms leave the matrix symmetric.
 In the paper's treatment (section 4.1) wall particles are unknowns and only dummies are
-mirrored, homogeneously (P_d = P_w ~ P_a). The solve is CG preconditioned by the diagonal-based incomplete
-Cholesky factorisation (DIC, exact IC(0) for 5-point stencils), warm-started from the
-previous pressure and stopped at a relative residual.
+mirrored, homogeneously (P_d = P_w ~ P_a). The solve is CG warm-started from the
+previous pressure and stopped at a relative residual, preconditioned on two levels
+(additive): the diagonal-based incomplete Cholesky factorisation (DIC) takes the short
+wavelengths, and an exact solve of the Galerkin matrix P^T A P on aggregates (the unknowns
+of one neighbour-search cell of side 2h on one side of a curtain, piecewise-constant P) the
+long ones, whose slow decay under DIC alone made the iterations grow with resolution
+(draft/paper/fine: 7/16/34 iterations per step with DIC, 6/8/9 with both levels, curtain
+scene). The coarse matrix is banded in the cells' column-major order (bandwidth ~ two
+columns of cells), so its Cholesky factorisation costs ~n_coarse bw^2 and is redone each
+step.
 """
 import math
 
@@ -21,6 +28,8 @@ import numpy as np
 
 from .kernel import kernel_dwdr
 from .neighbours import row_weight
+
+DIC_BLOCKS = 8  # diagonal blocks of the incomplete Cholesky factor, swept in parallel
 
 
 @numba.njit(cache=True, inline="always")
@@ -33,7 +42,7 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
             - tangent * (gxa * dx * (1.0 - nx) + gya * dy * (1.0 - ny)))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, table, count, weight, h, unknown,
                  n_unknown, known, neumann, tangent):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
@@ -48,7 +57,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
     A_ab carries the pair's weight (``neighbours.pair_weight``: below 1 only across a
     curtain's tip band), the same from either end, so the matrix stays symmetric."""
     indptr = np.zeros(n_unknown + 1, np.int64)
-    for a in range(n_active):
+    for a in numba.prange(n_active):
         i = unknown[a]
         if i < 0:
             continue
@@ -67,7 +76,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
     indices = np.empty(indptr[-1], np.int32)
     data = np.zeros(indptr[-1])
     bc = np.zeros(n_unknown)
-    for a in range(n_active):
+    for a in numba.prange(n_active):
         weighted = weight[a, -1] != 0.0
         i = unknown[a]
         if i < 0:
@@ -106,73 +115,97 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
 
 
 @numba.njit(cache=True)
-def _triangles(indptr, indices, data):
-    """The strictly lower and strictly upper parts of a diagonal-first CSR matrix as two
-    CSR matrices (int32 indices, entries in their original order), so that each sweep of
-    the preconditioner reads only its half of the matrix, without a branch per entry."""
+def _block_bounds(n, blocks):
+    """Row ranges [bounds[k], bounds[k+1]) of the preconditioner's diagonal blocks."""
+    bounds = np.empty(blocks + 1, np.int64)
+    for k in range(blocks + 1):
+        bounds[k] = k * n // blocks
+    return bounds
+
+
+@numba.njit(cache=True, parallel=True)
+def _triangles(indptr, indices, data, bounds):
+    """The strictly lower and strictly upper parts of a diagonal-first CSR matrix within its
+    diagonal blocks (``bounds``), as two CSR matrices (int32 indices, entries in their
+    original order), so that each sweep of the preconditioner reads only its half of its
+    block, without a branch per entry. Entries coupling two blocks are left to the matrix
+    product and the coarse level; each block is then factorised and swept on its own."""
     n = indptr.size - 1
     lp = np.zeros(n + 1, np.int32)
     up = np.zeros(n + 1, np.int32)
+    for k in numba.prange(bounds.size - 1):
+        lo, hi = bounds[k], bounds[k + 1]
+        for i in range(lo, hi):
+            nl = 0
+            nu = 0
+            for p in range(indptr[i] + 1, indptr[i + 1]):
+                j = indices[p]
+                if lo <= j < i:
+                    nl += 1
+                elif i < j < hi:
+                    nu += 1
+            lp[i + 1] = nl
+            up[i + 1] = nu
     for i in range(n):
-        nl = 0
-        for p in range(indptr[i] + 1, indptr[i + 1]):
-            if indices[p] < i:
-                nl += 1
-        lp[i + 1] = lp[i] + nl
-        up[i + 1] = up[i] + (indptr[i + 1] - indptr[i] - 1 - nl)
+        lp[i + 1] += lp[i]
+        up[i + 1] += up[i]
     li = np.empty(lp[n], np.int32)
     ld = np.empty(lp[n])
     ui = np.empty(up[n], np.int32)
     ud = np.empty(up[n])
-    for i in range(n):
-        a = lp[i]
-        b = up[i]
-        for p in range(indptr[i] + 1, indptr[i + 1]):
-            j = indices[p]
-            if j < i:
-                li[a] = j
-                ld[a] = data[p]
-                a += 1
-            else:
-                ui[b] = j
-                ud[b] = data[p]
-                b += 1
+    for k in numba.prange(bounds.size - 1):
+        lo, hi = bounds[k], bounds[k + 1]
+        for i in range(lo, hi):
+            a = lp[i]
+            b = up[i]
+            for p in range(indptr[i] + 1, indptr[i + 1]):
+                j = indices[p]
+                if lo <= j < i:
+                    li[a] = j
+                    ld[a] = data[p]
+                    a += 1
+                elif i < j < hi:
+                    ui[b] = j
+                    ud[b] = data[p]
+                    b += 1
     return lp, li, ld, up, ui, ud
 
 
-@numba.njit(cache=True)
-def _dic_factor(indptr, data, up, ui, ud):
+@numba.njit(cache=True, parallel=True)
+def _dic_factor(indptr, data, up, ui, ud, bounds):
     n = indptr.size - 1
     dinv = np.empty(n)
     dd = np.empty(n)
     for i in range(n):
         dd[i] = data[indptr[i]]
-    for i in range(n):
-        dinv[i] = 1.0 / dd[i]
-        for p in range(up[i], up[i + 1]):
-            dd[ui[p]] -= ud[p] * ud[p] * dinv[i]
+    for k in numba.prange(bounds.size - 1):
+        for i in range(bounds[k], bounds[k + 1]):
+            dinv[i] = 1.0 / dd[i]
+            for p in range(up[i], up[i + 1]):
+                dd[ui[p]] -= ud[p] * ud[p] * dinv[i]
     return dinv
 
 
-@numba.njit(cache=True)
-def _dic_apply(lp, li, ld, up, ui, ud, dinv, r, z):
-    """z = M^-1 r with M = (D + L) D^-1 (D + U)."""
-    n = r.size
-    for i in range(n):
-        s = r[i]
-        for p in range(lp[i], lp[i + 1]):
-            s -= ld[p] * z[li[p]]
-        z[i] = s * dinv[i]
-    for i in range(n - 1, -1, -1):
-        s = 0.0
-        for p in range(up[i], up[i + 1]):
-            s += ud[p] * z[ui[p]]
-        z[i] -= s * dinv[i]
+@numba.njit(cache=True, parallel=True)
+def _dic_apply(lp, li, ld, up, ui, ud, dinv, bounds, r, z):
+    """z = M^-1 r with M = (D + L) D^-1 (D + U), block by block."""
+    for k in numba.prange(bounds.size - 1):
+        lo, hi = bounds[k], bounds[k + 1]
+        for i in range(lo, hi):
+            s = r[i]
+            for p in range(lp[i], lp[i + 1]):
+                s -= ld[p] * z[li[p]]
+            z[i] = s * dinv[i]
+        for i in range(hi - 1, lo - 1, -1):
+            s = 0.0
+            for p in range(up[i], up[i + 1]):
+                s += ud[p] * z[ui[p]]
+            z[i] -= s * dinv[i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _matvec(indptr, indices, data, xv, out):
-    for i in range(indptr.size - 1):
+    for i in numba.prange(indptr.size - 1):
         s = 0.0
         for p in range(indptr[i], indptr[i + 1]):
             s += data[p] * xv[indices[p]]
@@ -180,40 +213,125 @@ def _matvec(indptr, indices, data, xv, out):
 
 
 @numba.njit(cache=True)
-def solve_pcg(indptr, indices, data, b, xv, tol, max_iter):
-    """Solve A x = b in place (x holds the warm start). Returns (iterations, relative
-    residual); iterations == max_iter + 1 means no convergence. Plain loops: numba's
-    array expressions would allocate a temporary per operation."""
+def coarse_aggregates(x, y, curtain_x, size):
+    """Aggregate of each unknown at (x, y): its cell of side ``size`` and its side of the
+    curtain's plane ``curtain_x`` (inf: none), numbered in column-major cell order so that
+    the coarse matrix is banded. Returns (aggregate, number of aggregates)."""
+    n = x.size
+    if n == 0:
+        return np.zeros(0, np.int64), 0
+    xmin, ymin = x.min(), y.min()
+    ncy = int((y.max() - ymin) / size) + 1
+    key = np.empty(n, np.int64)
+    for i in range(n):
+        key[i] = 2 * (int((x[i] - xmin) / size) * ncy + int((y[i] - ymin) / size)) + (x[i] > curtain_x)
+    order = np.argsort(key)
+    agg = np.empty(n, np.int64)
+    n_coarse = 0
+    for q in range(n):
+        i = order[q]
+        if q > 0 and key[i] != key[order[q - 1]]:
+            n_coarse += 1
+        agg[i] = n_coarse
+    return agg, n_coarse + 1
+
+
+@numba.njit(cache=True)
+def _coarse_factor(indptr, indices, data, agg, n_coarse):
+    """Banded Cholesky factor of the Galerkin matrix P^T A P (P: 1 where unknown i is in
+    aggregate I): L[I, k] = L_(I, I-k), k <= bandwidth. SPD since A is and P has full rank."""
+    bw = 0
+    for i in range(indptr.size - 1):
+        for p in range(indptr[i], indptr[i + 1]):
+            bw = max(bw, abs(agg[i] - agg[indices[p]]))
+    lf = np.zeros((n_coarse, bw + 1))
+    for i in range(indptr.size - 1):
+        ai = agg[i]
+        for p in range(indptr[i], indptr[i + 1]):
+            aj = agg[indices[p]]
+            if aj <= ai:
+                lf[ai, ai - aj] += data[p]
+    for i in range(n_coarse):
+        for j in range(max(0, i - bw), i + 1):
+            s = lf[i, i - j]
+            for k in range(max(0, i - bw), j):
+                s -= lf[i, i - k] * lf[j, j - k]
+            lf[i, i - j] = math.sqrt(s) if j == i else s / lf[j, 0]
+    return lf
+
+
+@numba.njit(cache=True)
+def _coarse_correct(lf, agg, r, rc, z):
+    """z += P (P^T A P)^-1 P^T r, by the banded factor ``lf``; rc is work space."""
+    n_coarse, bw = lf.shape[0], lf.shape[1] - 1
+    rc[:] = 0.0
+    for i in range(r.size):
+        rc[agg[i]] += r[i]
+    for i in range(n_coarse):
+        s = rc[i]
+        for k in range(1, min(bw, i) + 1):
+            s -= lf[i, k] * rc[i - k]
+        rc[i] = s / lf[i, 0]
+    for i in range(n_coarse - 1, -1, -1):
+        s = rc[i]
+        for k in range(1, min(bw, n_coarse - 1 - i) + 1):
+            s -= lf[i + k, k] * rc[i + k]
+        rc[i] = s / lf[i, 0]
+    for i in range(r.size):
+        z[i] += rc[agg[i]]
+
+
+@numba.njit(cache=True)
+def _dot(a, b):
+    """a . b as a plain loop: numba's np.dot calls BLAS, whose threads spin between calls
+    and, with two cases running at once on two cores, made each case's step 3x slower."""
+    s = 0.0
+    for i in range(a.size):
+        s += a[i] * b[i]
+    return s
+
+
+@numba.njit(cache=True)
+def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
+    """Solve A x = b in place (x holds the warm start), preconditioned by DIC plus the
+    coarse correction on the aggregates ``agg`` (``coarse_aggregates``). Returns
+    (iterations, relative residual); iterations == max_iter + 1 means no convergence.
+    Plain loops: numba's array expressions would allocate a temporary per operation."""
     n = b.size
-    bnorm = math.sqrt(np.dot(b, b))
+    bnorm = math.sqrt(_dot(b, b))
     if bnorm == 0.0:
         xv[:] = 0.0
         return 0, 0.0
-    lp, li, ld, up, ui, ud = _triangles(indptr, indices, data)
-    dinv = _dic_factor(indptr, data, up, ui, ud)
+    bounds = _block_bounds(n, DIC_BLOCKS)
+    lp, li, ld, up, ui, ud = _triangles(indptr, indices, data, bounds)
+    dinv = _dic_factor(indptr, data, up, ui, ud, bounds)
+    lf = _coarse_factor(indptr, indices, data, agg, n_coarse)
+    rc = np.empty(n_coarse)
     r = np.empty(n)
     _matvec(indptr, indices, data, xv, r)
     for i in range(n):
         r[i] = b[i] - r[i]
     z = np.empty(n)
-    _dic_apply(lp, li, ld, up, ui, ud, dinv, r, z)
+    _dic_apply(lp, li, ld, up, ui, ud, dinv, bounds, r, z)
+    _coarse_correct(lf, agg, r, rc, z)
     pdir = z.copy()
-    rz = np.dot(r, z)
+    rz = _dot(r, z)
     q = np.empty(n)
-    res = math.sqrt(np.dot(r, r)) / bnorm
+    res = math.sqrt(_dot(r, r)) / bnorm
     for it in range(max_iter):
         if res < tol:
             return it, res
         _matvec(indptr, indices, data, pdir, q)
-        alpha = rz / np.dot(pdir, q)
+        alpha = rz / _dot(pdir, q)
         rr = 0.0
         for i in range(n):
             xv[i] += alpha * pdir[i]
             r[i] -= alpha * q[i]
             rr += r[i] * r[i]
         res = math.sqrt(rr) / bnorm
-        _dic_apply(lp, li, ld, up, ui, ud, dinv, r, z)
-        rz_new = np.dot(r, z)
+        _dic_apply(lp, li, ld, up, ui, ud, dinv, bounds, r, z)
+        _coarse_correct(lf, agg, r, rc, z)
+        rz_new = _dot(r, z)
         beta = rz_new / rz
         for i in range(n):
             pdir[i] = z[i] + beta * pdir[i]

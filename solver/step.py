@@ -11,7 +11,7 @@ from .neighbours import build_neighbours
 from .operators import (corrector, density_and_divergence, filter_surface_velocity, free_surface, predictor,
                         pressure_gradient, shift_particles, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
-from .pressure import assemble_ppe, solve_pcg
+from .pressure import assemble_ppe, coarse_aggregates, solve_pcg
 from .scene import Numerics
 
 MAX_NEIGHBOURS = 160
@@ -168,7 +168,9 @@ class ISPHState:
         if num.source == "mixed":
             rhs -= m_i * self.div[interior] / dt
         solution = np.ascontiguousarray(p[interior])
-        its, res = solve_pcg(indptr, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations)
+        agg, n_coarse = coarse_aggregates(self.xs[interior], self.ys[interior], self.p_.curtain_x, 2.0 * h)
+        its, res = solve_pcg(indptr, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations, agg,
+                             n_coarse)
         if its > num.ppe_max_iterations or not np.isfinite(res):
             raise BlowUp(f"pressure Poisson equation did not converge in {num.ppe_max_iterations} "
                          f"iterations (relative residual {res:.2e})")

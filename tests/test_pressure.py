@@ -1,6 +1,7 @@
 """The pressure Poisson equation (paper Eqs 10, 16) on a disordered particle set around a
 curtain (its tip band's weighted pairs included): the matrix is symmetric positive definite, the preconditioned CG agrees with a direct sparse
-solve, and the corrected pressure gradient is exact for a linear field."""
+solve (and its iterations do not grow with resolution), and the corrected pressure gradient
+is exact for a linear field."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -10,7 +11,7 @@ import solver
 from solver.neighbours import build_neighbours
 from solver.operators import density_and_divergence, free_surface, pressure_gradient
 from solver.particles import FLUID, build_particles
-from solver.pressure import assemble_ppe, solve_pcg
+from solver.pressure import assemble_ppe, coarse_aggregates, solve_pcg
 from solver.step import MAX_NEIGHBOURS
 
 D = 0.2
@@ -78,10 +79,46 @@ def test_pcg_agrees_with_a_direct_sparse_solve(disordered):
     rng = np.random.default_rng(3)
     b = bc + rng.normal(size=bc.size) * np.abs(bc).max()
     x = np.zeros(b.size)
-    its, res = solve_pcg(indptr, indices, data, b, x, 1e-12, 5000)
+    s = disordered
+    interior = s["interior"]
+    agg, n_coarse = coarse_aggregates(s["x"][interior], s["y"][interior], s["p"].curtain_x, 2 * s["h"])
+    its, res = solve_pcg(indptr, indices, data, b, x, 1e-12, 5000, agg, n_coarse)
     assert its <= 5000 and res < 1e-12
     exact = spla.spsolve(a.tocsc(), b)
     assert np.max(np.abs(x - exact)) <= 1e-9 * np.max(np.abs(exact))
+
+
+def lattice_poisson(n):
+    """5-point Laplacian on an n x n lattice of spacing 1/n, Dirichlet (0) on the top row's
+    far side and Neumann elsewhere, as a diagonal-first CSR matrix; and the lattice points."""
+    idx = np.arange(n * n).reshape(n, n)        # idx[i, j]: column i, row j
+    indptr, indices, data = [0], [], []
+    for i in range(n):
+        for j in range(n):
+            nb = [idx[i + di, j + dj] for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1))
+                  if 0 <= i + di < n and 0 <= j + dj < n]
+            diag = len(nb) + (2.0 if j == n - 1 else 0.0)     # the surface above the top row
+            indices += [idx[i, j]] + nb
+            data += [diag] + [-1.0] * len(nb)
+            indptr.append(len(indices))
+    xs, ys = np.meshgrid((np.arange(n) + 0.5) / n, (np.arange(n) + 0.5) / n, indexing="ij")
+    return (np.array(indptr, np.int64), np.array(indices, np.int32), np.array(data), xs.ravel(), ys.ravel())
+
+
+def test_pcg_iterations_do_not_grow_with_resolution():
+    """The coarse level (aggregates of 4 x 4 spacings) keeps the iterations of a cold solve
+    flat as the lattice is refined four times over (DIC alone: roughly doubling per
+    refinement)."""
+    iterations = []
+    for n in (32, 64, 128):
+        indptr, indices, data, x, y = lattice_poisson(n)
+        b = np.sin(3.0 * x) * np.cos(2.0 * y) / n**2
+        agg, n_coarse = coarse_aggregates(x, y, np.inf, 4.0 / n)
+        assert n_coarse == (n // 4) ** 2
+        its, res = solve_pcg(indptr, indices, data, b, np.zeros(b.size), 1e-8, 2000, agg, n_coarse)
+        assert res < 1e-8
+        iterations.append(its)
+    assert max(iterations) <= 1.5 * min(iterations), iterations
 
 
 def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):

@@ -21,6 +21,7 @@ import traceback
 from pathlib import Path
 
 import joblib
+import numba
 import numpy as np
 import xarray as xr
 
@@ -43,17 +44,22 @@ class Interrupted(Exception):
 _STOP = threading.Event()  # set by the signal handler while this process runs a case itself
 
 
-def run_case(case: Case, root: str, in_worker: bool = False) -> dict:
+def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None = None) -> dict:
     """Run one case and store it. Never raises for a failing case: returns its record.
     Raises ``Interrupted`` (after recording the case as interrupted) when the run is
-    stopped. A worker process (``in_worker``) ignores SIGINT: its parent stops it."""
+    stopped. A worker process (``in_worker``) ignores SIGINT: its parent stops it.
+    ``threads``: the solver's threads for this case (None: numba's current setting); the
+    result does not depend on it, its cost does, and the record says how many ran it."""
     if in_worker and threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if threads is not None:
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     root = Path(root)
     folder = store.case_dir(root, case.study, case.case_id)
     store.write_json(folder / "statepoint.json", {"kind": case.kind, **case.values})
     record = {"case_id": case.case_id, "study": case.study, "status": "running", "start": store.now(),
-              "grid_point": case.grid_point, "pid": os.getpid(), "provenance": store.provenance()}
+              "grid_point": case.grid_point, "pid": os.getpid(), "threads": numba.get_num_threads(),
+              "provenance": store.provenance()}
     store.write_json(folder / "record.json", record)
     progress_path = folder / PROGRESS_FILE
     start = _time.perf_counter()
@@ -259,7 +265,7 @@ def _on_dask(todo: list, root: Path, scheduler: str):
         if blind:
             raise RuntimeError(f"Dask workers {', '.join(blind)} cannot see the workspace {root}: workers must "
                                f"share its filesystem (and have sph-workbench installed)")
-        futures = [client.submit(run_case, c, str(root), True, pure=False, key=f"{c.study}-{c.case_id}")
+        futures = [client.submit(run_case, c, str(root), True, 1, pure=False, key=f"{c.study}-{c.case_id}")
                    for c in todo]
         for future in as_completed(futures):
             yield future.result()
@@ -269,14 +275,18 @@ def _on_dask(todo: list, root: Path, scheduler: str):
 
 
 def _execute(todo: list, root: Path, n_jobs: int, scheduler: str | None):
+    """Records of the cases as they finish. The cores are shared out: n_jobs cases at once,
+    each on cores // n_jobs solver threads (never more threads than cores: two paper-fidelity
+    cases of two threads each on two cores ran 3.3x slower per step than of one thread each)."""
+    threads = max(1, (os.cpu_count() or 1) // n_jobs)
     if scheduler:
         yield from _on_dask(todo, root, scheduler)
     elif n_jobs == 1:
         for case in todo:
-            yield run_case(case, str(root))
+            yield run_case(case, str(root), threads=threads)
     else:
         parallel = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-        yield from parallel(joblib.delayed(run_case)(c, str(root), True) for c in todo)
+        yield from parallel(joblib.delayed(run_case)(c, str(root), True, threads) for c in todo)
 
 
 def run_study(study: Study, root: Path, jobs: int | None = None, scheduler: str | None = None,
