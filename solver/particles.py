@@ -72,9 +72,11 @@ def _concat(blocks):
     return {k: np.concatenate([b[k] for b in blocks]) for k in blocks[0]}
 
 
-def build_particles(scene: Scene) -> Particles:
+def build_particles(scene: Scene, flow: bool = True) -> Particles:
     """Lay out fluid, wall and dummy particles for ``scene`` and give the fluid the exact
-    solitary wave's elevation, velocity and pressure (Tanaka 1986, as in the paper)."""
+    solitary wave's elevation, velocity and pressure (Tanaka 1986, as in the paper).
+    ``flow=False`` lays out the particles only (still water's velocity and pressure): what
+    a cost estimate needs, without the wave's velocity field (seconds at paper fidelity)."""
     num = scene.numerics
     d, l0 = scene.depth, scene.spacing
     h = num.h_over_l0 * l0
@@ -159,7 +161,7 @@ def build_particles(scene: Scene) -> Particles:
     u = np.zeros(x.size)
     v = np.zeros(x.size)
     p = rho0 * g * np.clip(d - y, 0.0, None)
-    near = np.flatnonzero((np.abs(x[:nf] - crest) < scene.tail)) if wave is not None else []
+    near = np.flatnonzero((np.abs(x[:nf] - crest) < scene.tail)) if wave is not None and flow else []
     if len(near):
         uu, vv = wave.velocity((x[near] - crest) / d, y[near] / d - 1.0)
         scale = np.sqrt(g * d)

@@ -364,7 +364,7 @@ def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     benchmark's (``STEP_COST_US``)."""
     scene = case.scene()
     d, l0 = scene.depth, scene.spacing
-    n = build_particles(scene).size
+    n = build_particles(scene, flow=False).size
     g = scene.numerics.gravity
     speed = max(WAVE_SPEED_PER_EPSILON * case.values["epsilon"] * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(np.ceil(case.duration / (scene.numerics.courant * l0 / speed)))
