@@ -1,22 +1,31 @@
-"""Per-particle-step cost of the ISPH step on one core, its split by stage, peak memory.
+"""Per-particle-step cost of the ISPH step, its split by stage, PCG iterations, threads,
+scaling with particle count and peak memory.
 
-    python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60]
+    python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2]
+    python benchmarks/speed.py --ladder [--steps 10]
 
-Times ``steps`` steps of two scenes after a warm-up (numba compiled and cached): the
-paper's curtain flume (eps = 0.3, d_immer/d = 0.5) and a vertical-wall flume (eps = 0.3).
-Prints us per particle-step, PCG iterations per step, the split by stage (each numba
-kernel is one call from Python, so cProfile times it) and the peak resident memory of the
-process. The kernels are serial: numba threads (prange over the particles) were measured
-slower on the 2-core development machine (README, Performance).
+The first form times ``steps`` steps of two scenes after a warm-up (numba compiled and
+cached), at each thread count: the paper's curtain flume (eps = 0.3, d_immer/d = 0.5) and a
+vertical-wall flume (eps = 0.3), both d = 0.2 m. It prints us per particle-step, PCG
+iterations per step, the speed-up over one thread, the split by stage (each numba kernel
+is one call from Python, so cProfile times it) and the peak resident memory.
+
+``--ladder`` runs the wall scene over l0 = d/10 ... d/95 (about 5,000 to 330,000
+particles), one thread, each rung in a process of its own so that its peak memory is its
+own, and fits the per-step cost to N^k.
 """
 from __future__ import annotations
 
 import argparse
 import cProfile
+import json
 import pstats
 import resource
+import subprocess
+import sys
 import time
 
+import numba
 import numpy as np
 
 import solver
@@ -26,13 +35,26 @@ from solver.step import ISPHState
 STAGES = {  # kernel -> stage
     "build_neighbours": "neighbours", "predictor": "predictor", "wall_wetness": "density + divergence",
     "density_and_divergence": "density + divergence", "assemble_ppe": "PPE assembly", "solve_pcg": "PPE solve",
-    "pressure_gradient": "gradient + corrector", "corrector": "gradient + corrector",
+    "coarse_aggregates": "PPE solve", "pressure_gradient": "gradient + corrector", "corrector": "gradient + corrector",
     "filter_surface_velocity": "filter + shifting", "shift_particles": "filter + shifting",
     "wall_pressure": "wall pressure",
 }
+D = 0.2
+LADDER = (10, 14, 20, 28, 40, 56, 80, 95)  # particles per depth
 
 
-def measure(name, scene, steps):
+def scenes(fidelity="paper", spacing=None):
+    """The two scenes at a fidelity preset, or at the spacing ``spacing`` (m) when given."""
+    curtain = solver.Scene(depth=D, wave=solver.SolitaryWave(0.3), structure=solver.Curtain(4.0, 0.5), length=10.0,
+                           fidelity=fidelity, l0=spacing)
+    wall = solver.Scene(depth=D, wave=solver.SolitaryWave(0.3), structure=solver.VerticalWall(), fidelity=fidelity,
+                        l0=spacing)
+    return {"curtain": curtain, "wall": wall}
+
+
+def measure(scene, steps, threads, split=True):
+    """(particles, us per particle-step, PCG iterations per step, {stage: share})."""
+    numba.set_num_threads(threads)
     particles = build_particles(scene)
     state = ISPHState(particles, scene.numerics, scene.spacing)
     for _ in range(5):
@@ -40,35 +62,71 @@ def measure(name, scene, steps):
     its = []
     profile = cProfile.Profile()
     start = time.perf_counter()
-    profile.enable()
+    if split:
+        profile.enable()
     for _ in range(steps):
         its.append(state.advance(state.time_step()).ppe_iterations)
     profile.disable()
     elapsed = time.perf_counter() - start
-    split = {}
-    for (_, _, func), (_, _, tottime, _, _) in pstats.Stats(profile).stats.items():
-        stage = STAGES.get(func, "other (numpy, records)")
-        split[stage] = split.get(stage, 0.0) + tottime
-    total = sum(split.values())
-    us = 1e6 * elapsed / (steps * particles.size)
-    print(f"{name:8s} l0 = {scene.spacing * 100:.2f} cm  {particles.size:6d} particles  "
-          f"{us:6.2f} us/particle-step  {np.mean(its):5.1f} PCG its/step")
-    print("         split: " + ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in
-                                         sorted(split.items(), key=lambda kv: -kv[1])))
+    shares = {}
+    if split:
+        for (_, _, func), (_, _, tottime, _, _) in pstats.Stats(profile).stats.items():
+            stage = STAGES.get(func, "other (numpy, records)")
+            shares[stage] = shares.get(stage, 0.0) + tottime
+        total = sum(shares.values())
+        shares = {k: v / total for k, v in shares.items()}
+    return particles.size, 1e6 * elapsed / (steps * particles.size), float(np.mean(its)), shares
+
+
+def peak_mib():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def rung(per_depth, steps):
+    """One rung of the ladder, printed as JSON for the parent process."""
+    n, us, its, _ = measure(scenes(spacing=D / per_depth)["wall"], steps, 1, split=False)
+    print(json.dumps({"per_depth": per_depth, "particles": n, "us": us, "its": its, "peak_mib": peak_mib()}))
+
+
+def ladder(steps):
+    rows = []
+    for per_depth in LADDER:
+        out = subprocess.run([sys.executable, __file__, "--rung", str(per_depth), "--steps", str(steps)],
+                             capture_output=True, text=True, check=True).stdout
+        row = json.loads(out.strip().splitlines()[-1])
+        rows.append(row)
+        print(f"wall  l0 = d/{per_depth:<3d} {row['particles']:7d} particles  {row['us']:6.2f} us/particle-step  "
+              f"{row['its']:5.1f} PCG its/step  peak memory {row['peak_mib']:6.0f} MiB", flush=True)
+    n = np.array([r["particles"] for r in rows], float)
+    step_cost = np.array([r["us"] for r in rows]) * n
+    k, _ = np.polyfit(np.log(n), np.log(step_cost), 1)
+    print(f"step cost ~ N^{k:.3f} from {n[0]:.0f} to {n[-1]:.0f} particles (least squares in log-log); PCG "
+          f"iterations per step {min(r['its'] for r in rows):.1f}-{max(r['its'] for r in rows):.1f}")
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fidelity", default="paper", choices=["draft", "paper", "fine"])
     ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument("--threads", default="1,2", help="comma-separated thread counts (default 1,2)")
+    ap.add_argument("--ladder", action="store_true", help="the l0 ladder of the wall scene, one thread")
+    ap.add_argument("--rung", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
-    d = 0.2
-    curtain = solver.Scene(depth=d, wave=solver.SolitaryWave(0.3), structure=solver.Curtain(4.0, 0.5), length=10.0,
-                           fidelity=args.fidelity)
-    wall = solver.Scene(depth=d, wave=solver.SolitaryWave(0.3), structure=solver.VerticalWall(), fidelity=args.fidelity)
-    for name, scene in (("curtain", curtain), ("wall", wall)):
-        measure(name, scene, args.steps)
-    print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+    if args.rung:
+        return rung(args.rung, args.steps)
+    if args.ladder:
+        return ladder(args.steps)
+    threads = [int(t) for t in args.threads.split(",")]
+    for name, scene in scenes(fidelity=args.fidelity).items():
+        one = None
+        for t in threads:
+            n, us, its, shares = measure(scene, args.steps, t)
+            one = one or us
+            print(f"{name:8s} l0 = {scene.spacing * 100:.2f} cm  {n:6d} particles  {t} thread{'s' if t > 1 else ' '}  "
+                  f"{us:6.2f} us/particle-step (x{one / us:.2f})  {its:5.1f} PCG its/step")
+            print("         split: " + ", ".join(f"{k} {100 * v:.0f}%" for k, v in
+                                                 sorted(shares.items(), key=lambda kv: -kv[1])))
+    print(f"peak memory {peak_mib():.0f} MiB")
 
 
 if __name__ == "__main__":
