@@ -13,7 +13,7 @@ import xarray as xr
 from workbench import store
 from workbench.cli import main
 from workbench.runner import run_study
-from workbench.study import StudyError, case_id, estimate_cost, load_study
+from workbench.study import StudyError, case_id, estimate_cost, load_studies, load_study
 
 from conftest import flume_study
 
@@ -169,6 +169,49 @@ def test_dry_run_lists_cases_with_cost(tmp_path, capsys):
     assert main(["study", "curtain_sweep", "--dry-run"]) == 0
     out = capsys.readouterr().out
     assert out.count("pending") == 8 and "core-minutes" in out
+
+
+SUITE = """[suite]
+name = "trade"
+[part.wall.study]
+scene = "wall"
+fidelity = "paper"
+[part.wall.scene]
+depth = 1.0
+epsilon = 0.3
+[part.wall.grid]
+courant = [0.1, 0.2]
+[part.curtain.study]
+scene = "curtain"
+[part.curtain.grid]
+epsilon = [0.3]
+immersion = [0.5, 0.75]
+[part.again.study]
+scene = "wall"
+[part.again.scene]
+depth = 1.0
+epsilon = 0.3
+l0 = 0.05
+"""
+
+
+def test_a_suite_holds_studies_of_different_scenes_and_counts_a_shared_case_once(tmp_path, capsys):
+    p = tmp_path / "trade.toml"
+    p.write_text(SUITE)
+    wall, curtain, again = load_studies(str(p))
+    assert (wall.name, curtain.name, again.name) == ("trade-wall", "trade-curtain", "trade-again")
+    assert (wall.kind, curtain.kind) == ("wall", "curtain") and len(wall.cases) == 2 and len(curtain.cases) == 2
+    assert again.cases[0].case_id == wall.cases[0].case_id       # paper fidelity, d = 1 m: l0 = 5 cm, C = 0.1
+    assert main(["study", str(p), "--dry-run", "--workspace", str(tmp_path / "ws")]) == 0
+    out = capsys.readouterr().out
+    each = {c.case_id: estimate_cost(c)["core_seconds"] for s in (wall, curtain) for c in s.cases}
+    assert f"suite {p}: 3 studies, ~{sum(each.values()) / 60:.1f} core-minutes" in out
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SUITE.replace("courant = [0.1, 0.2]", "courant = [0.1, -0.2]"))
+    with pytest.raises(StudyError, match=r"bad.toml \[part.wall\]: \[grid\] courant = -0.2"):
+        load_studies(str(bad))
+    assert main(["status", str(p), "--workspace", str(tmp_path / "ws")]) == 2
+    assert "is a suite of 3 studies; name one of them: trade-wall" in capsys.readouterr().err
 
 
 def test_help_explains_every_verb_with_an_example(capsys):

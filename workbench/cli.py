@@ -8,7 +8,7 @@ from pathlib import Path
 
 from . import store
 from .runner import Interrupted, run_study, select_cases, statuses
-from .study import StudyError, estimate_cost, load_study, parse_study
+from .study import StudyError, estimate_cost, load_studies, parse_studies
 from .tables import case_table, format_table
 
 EPILOG = """examples:
@@ -70,12 +70,22 @@ def _stored_study(root: Path, name: str, fidelity: str | None):
     """The study as last run in the workspace (its saved file), else the study file."""
     saved = store.saved_study(root, Path(name).stem if name.endswith(".toml") else name)
     if saved is not None:
-        return parse_study(saved["text"], root / saved["name"] / "study.json", fidelity or saved["fidelity"])
-    return load_study(name, fidelity)
+        studies = parse_studies(saved["text"], root / saved["name"] / "study.json", fidelity or saved["fidelity"])
+        return next(s for s in studies if s.part == saved.get("part"))
+    studies = load_studies(name, fidelity)
+    if len(studies) > 1:
+        raise StudyError(f"{name} is a suite of {len(studies)} studies; name one of them: "
+                         f"{', '.join(s.name for s in studies)}")
+    return studies[0]
 
 
-def _dry_run(root, study, retry_failed) -> int:
-    todo = {c.case_id for c in select_cases(root, study, retry_failed)}
+def _dry_run(root, study, retry_failed, counted: set) -> float:
+    """Print a study's cases with their estimated cost; returns the core-seconds left of
+    those not in ``counted`` (the case ids of the suite's parts before it: a case on two
+    grids runs once), which it adds to it."""
+    todo = {c.case_id for c in select_cases(root, study, retry_failed)} - counted
+    counted |= todo
+    print(f"[{study.name}]")
     print(format_table(case_table(root, study)))
     total = 0.0
     measured = store.measured_costs(root)
@@ -89,7 +99,7 @@ def _dry_run(root, study, retry_failed) -> int:
         print(f"{case.case_id}: ~{cost['particles']} particles, ~{cost['steps']} steps at ~{cost['us']:.1f} us, "
               f"~{cost['core_seconds'] / 60:.1f} core-minutes{actual}")
     print(f"{len(todo)} of {len(study.cases)} cases to run, ~{total / 60:.1f} core-minutes in all")
-    return 0
+    return total
 
 
 def _report(root, study, out) -> None:
@@ -102,9 +112,17 @@ def _report(root, study, out) -> None:
 def _study(args, root) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise StudyError(f"--jobs {args.jobs}: must be >= 1 (cases run at once)")
-    study = load_study(args.name, args.fidelity)
+    studies = load_studies(args.name, args.fidelity)
     if args.dry_run:
-        return _dry_run(root, study, args.retry_failed)
+        counted: set = set()
+        total = sum(_dry_run(root, study, args.retry_failed, counted) for study in studies)
+        if len(studies) > 1:
+            print(f"suite {args.name}: {len(studies)} studies, ~{total / 60:.1f} core-minutes to run in all")
+        return 0
+    return max(_run_one(args, root, study) for study in studies)
+
+
+def _run_one(args, root, study) -> int:
     print(f"[{study.name}] {len(study.cases)} cases at {study.fidelity} fidelity, workspace {root / study.name}",
           file=sys.stderr)
     records = run_study(study, root, jobs=args.jobs, scheduler=args.scheduler, retry_failed=args.retry_failed)

@@ -54,6 +54,7 @@ FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "structure.i
               "fidelity": "fidelity", "duration": "duration"}
 NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
+SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
 # (particles per depth d/l0, us per particle-step) of a whole step on one core: the PCG
 # iterations grow with resolution (benchmarks/speed.py, curtain scene, idle 2-core
@@ -100,6 +101,7 @@ class Study:
     fidelity: str = "draft"
     cases: list = field(default_factory=list)
     report: dict = field(default_factory=dict)  # [report] key -> the case id it picks
+    part: str | None = None  # the [part.NAME] of a suite file this study is (its text is the suite's)
 
 
 def _canonical(value):
@@ -244,12 +246,66 @@ def load_study(name_or_path: str, fidelity: str | None = None) -> Study:
     return parse_study(path.read_text(), path, fidelity)
 
 
-def parse_study(text: str, path, fidelity: str | None = None) -> Study:
-    """Validate and expand the TOML ``text`` of a study (``path`` names it in errors)."""
+def load_studies(name_or_path: str, fidelity: str | None = None) -> list[Study]:
+    """The studies of a file: the one study of a study file, or the parts of a suite in
+    file order. A suite (``[suite]`` name, description, fidelity) holds studies that one
+    question needs but one grid cannot cross, e.g. several scenes, or knobs varied one at a
+    time: each ``[part.NAME]`` table is a study file's content ([part.NAME.study],
+    [part.NAME.scene], ...), run and stored as the study SUITE-NAME."""
+    path = resolve(name_or_path)
+    return parse_studies(path.read_text(), path, fidelity)
+
+
+def parse_studies(text: str, path, fidelity: str | None = None) -> list[Study]:
+    """``load_studies`` on the TOML ``text`` (``path`` names it in errors)."""
+    doc = _toml(text, path)
+    if "suite" not in doc:
+        return [parse_doc(doc, text, path, fidelity)]
+    unknown = set(doc) - {"suite", "part"}
+    if unknown:
+        raise StudyError(f"{path}: unknown section [{sorted(unknown)[0]}] in a suite; allowed: [suite], [part.NAME]")
+    head = doc["suite"]
+    for k in head:
+        if k not in SUITE_KEYS:
+            raise StudyError(f"{path}: [suite] unknown key {k!r}; allowed: {', '.join(sorted(SUITE_KEYS))}")
+    head = {k: _check_type(path, "suite", k, v, SUITE_KEYS[k]) for k, v in head.items()}
+    parts = doc.get("part", {})
+    if not parts:
+        raise StudyError(f"{path}: a suite needs at least one [part.NAME] study")
+    name = head.get("name", Path(str(path)).stem)
+    studies = []
+    for part, body in parts.items():
+        if not isinstance(body, dict):
+            raise StudyError(f"{path}: part.{part} = {body!r}: expected a table of study sections")
+        body = {k: dict(v) if isinstance(v, dict) else v for k, v in body.items()}
+        top = body.setdefault("study", {})
+        if "name" in top:
+            raise StudyError(f"{path}: [part.{part}.study] name: a part is named by its table ({name}-{part})")
+        top["name"] = f"{name}-{part}"
+        if "fidelity" in head:
+            top.setdefault("fidelity", head["fidelity"])
+        study = parse_doc(body, text, path, fidelity, where=f" [part.{part}]")
+        study.part = part
+        studies.append(study)
+    return studies
+
+
+def _toml(text: str, path) -> dict:
     try:
-        doc = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{path}: not valid TOML: {exc}") from None
+
+
+def parse_study(text: str, path, fidelity: str | None = None) -> Study:
+    """Validate and expand the TOML ``text`` of a study (``path`` names it in errors)."""
+    return parse_doc(_toml(text, path), text, path, fidelity)
+
+
+def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: str = "") -> Study:
+    """Validate and expand a study's parsed TOML ``doc`` (``text`` is kept with it; errors
+    name ``path`` and the suite part ``where``)."""
+    study_path, path = Path(str(path)), f"{path}{where}"
     unknown = set(doc) - set(SECTIONS)
     if unknown:
         raise StudyError(f"{path}: unknown section [{sorted(unknown)[0]}]; allowed: "
@@ -315,8 +371,8 @@ def parse_study(text: str, path, fidelity: str | None = None) -> Study:
     if not interval > 0.0:
         raise StudyError(f"{path}: [report] snapshot_interval = {interval!r}: must be > 0 (in tau = sqrt(d/g))")
 
-    study = Study(name=head.get("name", Path(str(path)).stem), description=head.get("description", ""), kind=kind,
-                  path=Path(str(path)), grid=grid, text=text, fidelity=base["fidelity"])
+    study = Study(name=head.get("name", study_path.stem), description=head.get("description", ""), kind=kind,
+                  path=study_path, grid=grid, text=text, fidelity=base["fidelity"])
     keys = list(grid)
     for combo in itertools.product(*(grid[k] for k in keys)):
         point = dict(zip(keys, combo))

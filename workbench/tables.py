@@ -51,10 +51,15 @@ def case_table(root, study: Study, every_metric: bool = False) -> pd.DataFrame:
 
 
 def format_table(frame: pd.DataFrame) -> str:
-    """Plain text: floats to 3 decimals, wall time to 0.1 s, notes cut to 70 characters."""
+    """Plain text: floats to 3 decimals (4 significant digits below 0.01: a PPE tolerance,
+    an l0 of a few mm), wall time to 0.1 s, notes cut to 70 characters."""
     shown = frame.copy()
     shown["note"] = shown["note"].astype(str).str.slice(0, 70)
     formats = {c: (lambda v: "-" if pd.isna(v) else f"{v:.1f}") for c in ("wall_s",)}
     for c in ("particles", "steps"):
         formats[c] = lambda v: "-" if pd.isna(v) else f"{int(v)}"
-    return shown.to_string(index=False, na_rep="-", float_format=lambda v: f"{v:.3f}", formatters=formats)
+    return shown.to_string(index=False, na_rep="-", float_format=_decimal, formatters=formats)
+
+
+def _decimal(v: float) -> str:
+    return f"{v:.3f}" if v == 0.0 or abs(v) >= 0.01 else f"{v:.4g}"
