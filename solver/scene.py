@@ -15,6 +15,7 @@ from .waves import MAX_EPSILON, tail_distance
 
 FIDELITY_DEPTH_FRACTION = {"draft": 1.0 / 10.0, "paper": 1.0 / 20.0, "fine": 1.0 / 40.0}
 MIN_PARTICLES_PER_DEPTH = 8
+MIN_GAP_PARTICLES = 2  # particles across the gap under a curtain's tip, at the least
 FLUME_RUN_OUT = 25.0  # depths of flat flume beyond the wave's tail when no structure is given
 CURTAIN_LEE_ROOM = 10.0  # depths beyond the tail on the lee side of a curtain, length=None
 
@@ -247,6 +248,12 @@ class Scene:
             c = self.structure
             if not 4 * spacing <= c.x <= total - 4 * spacing:
                 _fail("structure.x", c.x, f"must lie inside the flume, in [{4 * spacing:g}, {total - 4 * spacing:g}] m")
+            if c.immersion > 0.0 and self.curtain_tip < MIN_GAP_PARTICLES * spacing - 1e-9 * spacing:
+                _fail("structure.immersion", c.immersion,
+                      f"leaves a gap under the tip of {self.curtain_tip:g} m on the particle lattice, fewer than "
+                      f"{MIN_GAP_PARTICLES} particles (l0 = {spacing:g} m): use immersion <= "
+                      f"{1.0 - MIN_GAP_PARTICLES * spacing / self.depth:.3g} at this spacing, or "
+                      f"l0 <= {self.depth * (1.0 - c.immersion) / MIN_GAP_PARTICLES:.3g} m for this gap")
         crest = self.crest_x
         limit = self.structure_x
         if self.wave is not None and not 0.0 < crest < limit:

@@ -43,7 +43,7 @@ def step_scatter(f):
     return np.std(np.diff(f)) / np.sqrt(2)
 
 
-@pytest.mark.parametrize("immersion", [0.5, 0.75, 0.9])
+@pytest.mark.parametrize("immersion", [0.25, 0.5, 0.75])  # 0.9 leaves one particle under the tip at draft
 def test_each_face_carries_its_hydrostatic_thrust_steadily(immersion):
     sea, lee, ref, bed = still_faces(solver.Curtain(x=0.7, immersion=immersion), solver.Numerics())
     for face in (sea, lee):

@@ -19,6 +19,7 @@ def scene(**kw):
     (dict(gauges=(-1.0,)), "gauges[0]"),
     (dict(length=10.0, wave=solver.SolitaryWave(0.3, crest_x=12.0)), "wave.crest_x"),
     (dict(structure=solver.Curtain(x=50.0, immersion=0.5), length=10.0), "structure.x"),
+    (dict(structure=solver.Curtain(x=4.0, immersion=0.9), length=10.0, fidelity="draft"), "structure.immersion"),
 ])
 def test_invalid_values_name_their_field(kwargs, field):
     if field is None:
@@ -77,3 +78,14 @@ def test_initial_particles_carry_the_wave():
     assert top + 0.5 * dy == pytest.approx(0.2 * 1.3, rel=2e-3)      # column follows the surface
     assert p.u[fluid][under].max() == pytest.approx(0.3045 * (9.81 * 0.2) ** 0.5, rel=0.02)
     assert abs(p.u[fluid][p.x[fluid] < 0.5]).max() < 1e-3 * (9.81 * 0.2) ** 0.5
+
+
+def test_a_curtain_gap_of_under_two_particles_says_what_would_work():
+    """d = 0.2 m, d_immer/d = 0.95 leaves 1 cm under the tip: one particle at paper
+    fidelity (refused, naming the immersion and the spacing that would do), two at fine."""
+    with pytest.raises(solver.SceneError) as err:
+        scene(structure=solver.Curtain(x=4.0, immersion=0.95), length=10.0, fidelity="paper")
+    assert err.value.field == "structure.immersion" and err.value.value == 0.95
+    assert "use immersion <= 0.9 at this spacing, or l0 <= 0.005 m" in str(err.value)
+    fine = scene(structure=solver.Curtain(x=4.0, immersion=0.95), length=10.0, fidelity="fine")
+    assert fine.curtain_tip == pytest.approx(2 * fine.spacing)
