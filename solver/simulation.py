@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .particles import LEE_FACE, SEAWARD_FACE, build_particles
-from .probes import face_force, lattice_sum, surface_height, waterline_particle
+from .probes import face_force, fluid_volume, lattice_sum, surface_height, waterline_particle
 from .scene import Curtain, Scene, SceneError, VerticalWall
 from .step import BlowUp, ISPHState
 
@@ -39,6 +39,8 @@ class Result:
     runup: np.ndarray          # [time], m above still water on the structure's seaward face
     energy: np.ndarray         # [time], J/m, kinetic + potential of the fluid (bed datum)
     ppe_iterations: np.ndarray  # [time]
+    volume: np.ndarray         # [start, end], m2: the water's volume per unit width (surface-height integral)
+    still_energy: float        # J/m, the potential energy of the same water at rest, level (bed datum)
     n_particles: int
     n_fluid: int
     n_steps: int
@@ -113,9 +115,13 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
             snaps.append(dict(time=t, x=x[:nf].copy(), y=y[:nf].copy(), u=state.u[:nf].copy(),
                               v=state.v[:nf].copy(), p=state.p[:nf].copy(), m=state.m[:nf].copy()))
 
+    def volume():
+        return fluid_volume(state.x, state.y, state.m, nf, scene.flume_length, h, num.rho0, bulk, l0)
+
     snaps: list = []
     t, steps = 0.0, 0
     record(0.0, 0)
+    volumes = [volume()]
     start = _time.perf_counter()
     try:
         while t < duration * (1.0 - 1e-9):
@@ -142,12 +148,15 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
     except BlowUp as exc:
         raise SimulationError(str(exc), t, steps) from exc
     wall = _time.perf_counter() - start
+    volumes.append(volume())
+    mass = float(np.sum(particles.m[:nf]))
 
     eta = np.asarray(records["eta"], float).reshape(len(records["time"]), gauges.size).T
     return Result(
         time=np.asarray(records["time"]), gauge_x=gauges, eta=eta,
         force=np.asarray(records["force"]), runup=np.asarray(records["runup"]),
         energy=np.asarray(records["energy"]), ppe_iterations=np.asarray(records["ppe"]),
+        volume=np.asarray(volumes), still_energy=g * mass**2 / (2.0 * num.rho0 * scene.flume_length),
         n_particles=particles.size, n_fluid=nf, n_steps=steps, wall_seconds=wall,
         settings=_settings(scene), snapshots=snaps,
     )

@@ -212,6 +212,18 @@ def force_peaks(time, force, prominence: float = 0.05) -> list[tuple[float, floa
     return [(float(time[i]), float(f[i])) for i in idx]
 
 
+def budget(energy, volume, still_energy: float) -> dict:
+    """Conservation of a run, for every scene: the largest rise of the fluid's energy above
+    its start and its loss by the end, both over the wave's energy (the start's less that of
+    the same water at rest, ``still_energy``), and the relative change of the water's volume
+    (surface-height integral, ``volume`` = [start, end]) from start to end."""
+    energy = np.asarray(energy, float)
+    wave = energy[0] - still_energy
+    return {"energy_rise": float((np.max(energy) - energy[0]) / wave),
+            "energy_loss": float((energy[0] - energy[-1]) / wave),
+            "volume_change": float(volume[-1] / volume[0] - 1.0)}
+
+
 def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, structure_x: float | None) -> dict:
     """The scalar metrics of one case, by scene kind, from its records (see
     ``study.default_gauges`` for the gauge layouts they expect)."""

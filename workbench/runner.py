@@ -29,7 +29,7 @@ import solver
 from solver.scene import Curtain, VerticalWall
 
 from . import store
-from .analysis import RecordTooShort, case_metrics
+from .analysis import RecordTooShort, budget, case_metrics
 from .study import KEY_UNITS, Case, Study, estimate_cost
 
 PROGRESS_FILE = "progress.json"
@@ -82,12 +82,12 @@ def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None
         result = solver.simulate(scene, case.duration, progress=progress, snapshot_times=snapshot_times)
         sx = scene.structure_x if isinstance(scene.structure, (VerticalWall, Curtain)) else None
         x_structure = scene.curtain_x if isinstance(scene.structure, Curtain) else sx
+        metrics = budget(result.energy, result.volume, result.still_energy)
         try:
-            metrics = case_metrics(case.kind, result.time, result.gauge_x, result.eta, result.force,
-                                   result.runup, scene.depth, x_structure)
+            metrics.update(case_metrics(case.kind, result.time, result.gauge_x, result.eta, result.force,
+                                        result.runup, scene.depth, x_structure))
             record["metrics_error"] = None
         except RecordTooShort as exc:
-            metrics = {}
             record["metrics_error"] = str(exc)
         record.update(status="done", end=store.now(), wall_seconds=_time.perf_counter() - start,
                       n_particles=result.n_particles, n_fluid=result.n_fluid, n_steps=result.n_steps,

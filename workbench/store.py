@@ -61,6 +61,9 @@ METRIC_ATTRS = {
     "celerity_long_wave": ("m s-1", "sqrt(g (d + H_i)), the reference for the incident celerity (paper Fig 5)"),
     "celerity_long_wave_transmitted": ("m s-1", "sqrt(g (d + H_t)), the reference for the transmitted celerity"),
     "amplitude_ratio": ("1", "crest height at the last gauge over the first"),
+    "energy_rise": ("1", "largest rise of the fluid's energy above its start, over the wave's energy"),
+    "energy_loss": ("1", "energy the fluid lost by the end of the run, over the wave's energy"),
+    "volume_change": ("1", "relative change of the water's volume (surface-height integral), start to end"),
 }
 
 
@@ -135,7 +138,7 @@ def save_study(root: Path, study):
     """Keep the study file's text and the fidelity it ran at beside its cases, so that
     status and report work from the workspace alone."""
     write_json(root / study.name / "study.json", {"name": study.name, "file": str(study.path), "text": study.text,
-                                                  "fidelity": study.fidelity, "saved": now()})
+                                                  "part": study.part, "fidelity": study.fidelity, "saved": now()})
 
 
 def saved_study(root: Path, name: str) -> dict | None:
