@@ -19,7 +19,11 @@ long ones, whose slow decay under DIC alone made the iterations grow with resolu
 (draft/paper/fine: 7/16/34 iterations per step with DIC, 6/8/9 with both levels, curtain
 scene). The coarse matrix is banded in the cells' column-major order (bandwidth ~ two
 columns of cells), so its Cholesky factorisation costs ~n_coarse bw^2 and is redone each
-step.
+step. The DIC factor is block-diagonal over ``DIC_BLOCKS`` fixed ranges of unknowns (slabs
+of the flume, the fluid being sorted by cell), swept in parallel, the couplings between
+blocks left to the coarse level (paper curtain: 7.8 -> 8.1 iterations per step); their
+number does not depend on the thread count, nor does any reduction (serial dot products),
+so neither does the solution.
 """
 import math
 
