@@ -107,7 +107,7 @@ def ladder(steps):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fidelity", default="paper", choices=["draft", "paper", "fine"])
-    ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument("--steps", type=int, help="timed steps (default: 60, or 10 per rung of the ladder)")
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts (default 1,2)")
     ap.add_argument("--ladder", action="store_true", help="the l0 ladder of the wall scene, one thread")
     ap.add_argument("--rung", type=int, help=argparse.SUPPRESS)
@@ -115,7 +115,8 @@ def main():
     if args.rung:
         return rung(args.rung, args.steps)
     if args.ladder:
-        return ladder(args.steps)
+        return ladder(args.steps or 10)
+    args.steps = args.steps or 60
     threads = [int(t) for t in args.threads.split(",")]
     for name, scene in scenes(fidelity=args.fidelity).items():
         one = None
