@@ -56,11 +56,11 @@ NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
-# (particles per depth d/l0, us per particle-step) of a whole step on one core: the PCG
-# iterations grow with resolution (benchmarks/speed.py, curtain scene, idle 2-core
-# development machine, benchmarks/results/speed.txt; d/40 measured before the surface
-# anchor); interpolated log-log in between
-STEP_COST_US = ((10.0, 3.15), (20.0, 5.85), (40.0, 9.6))
+# (particles per depth d/l0, us per particle-step) of a whole step on one thread
+# (benchmarks/speed.py, curtain scene, idle 2-core development machine,
+# benchmarks/results/speed.txt): 7.1, 8.1, 9.2 PCG iterations per step; the step's cost per
+# particle still grows with the particles' working set; interpolated log-log in between
+STEP_COST_US = ((10.0, 3.34), (20.0, 5.15), (40.0, 6.07))
 # time-averaged fastest particle of a run over eps sqrt(g d): 0.96-1.2 over the 17 paper runs
 # (wall eps 0.3-0.75, curtain eps 0.3 and 0.6), below the sqrt(g l0) floor of the time step
 # for smaller eps
