@@ -3,7 +3,7 @@
 Particle kinds: 0 fluid, 1 wall, 2 dummy (see ``particles``). Walls and dummies are at rest.
 Each loop runs over the particles on numba's threads (``prange``); an iteration writes only
 its own particle's values, so the result is the same, bit for bit, on any number of threads
-(tests/test_threads.py). Two threads run the paper's curtain step 1.96x faster than one
+(tests/test_threads.py). Two threads run the paper's curtain step 2.1x faster than one
 (benchmarks/speed.py).
 """
 import math
