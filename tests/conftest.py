@@ -1,11 +1,20 @@
+import os
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
 from solver.probes import fluid_volume, lattice_sum
 
 REFERENCE = Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
+
+
+def pytest_configure(config):
+    """Under pytest-xdist each worker runs the solver on cores // workers threads, as a
+    study's jobs do: more threads than cores slow every step several-fold."""
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    numba.set_num_threads(max(1, min(numba.config.NUMBA_NUM_THREADS, (os.cpu_count() or 1) // workers)))
 
 
 @pytest.fixture(scope="session")

@@ -275,10 +275,12 @@ def _on_dask(todo: list, root: Path, scheduler: str):
 
 
 def _execute(todo: list, root: Path, n_jobs: int, scheduler: str | None):
-    """Records of the cases as they finish. The cores are shared out: n_jobs cases at once,
-    each on cores // n_jobs solver threads (never more threads than cores: two paper-fidelity
-    cases of two threads each on two cores ran 3.3x slower per step than of one thread each)."""
-    threads = max(1, (os.cpu_count() or 1) // n_jobs)
+    """Records of the cases as they finish. The solver threads this process may use
+    (numba's setting: NUMBA_NUM_THREADS, by default every core) are shared out: n_jobs
+    cases at once, each on threads // n_jobs (never more threads than cores: two
+    paper-fidelity cases of two threads each on two cores ran 3.3x slower per step than of
+    one thread each)."""
+    threads = max(1, numba.get_num_threads() // n_jobs)
     if scheduler:
         yield from _on_dask(todo, root, scheduler)
     elif n_jobs == 1:
