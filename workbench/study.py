@@ -13,6 +13,9 @@ A study answers one scientific question. Its file holds
                 grid values) whose particle field is stored every ``snapshot_interval``
                 tau for the report's particle figure and animation
 
+A suite file (``[suite]`` and ``[part.NAME]`` tables, each a study's sections) holds several
+such studies, run one after the other (``load_studies``).
+
 Everything is checked before anything runs; errors name the file, the key, the value
 and what is allowed. A case's id is the hash of its canonical state point (every value
 that changes the result, floats normalised), as in signac.
