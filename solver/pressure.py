@@ -286,9 +286,16 @@ def _coarse_correct(lf, agg, r, rc, z):
 
 
 @numba.njit(cache=True)
+def _precondition(lp, li, ld, up, ui, ud, dinv, bounds, lf, agg, r, rc, z):
+    """z = M^-1 r, the two levels added: DIC, then the coarse correction."""
+    _dic_apply(lp, li, ld, up, ui, ud, dinv, bounds, r, z)
+    _coarse_correct(lf, agg, r, rc, z)
+
+
+@numba.njit(cache=True)
 def _dot(a, b):
     """a . b as a plain loop: numba's np.dot calls BLAS, whose threads spin between calls
-    and, with two cases running at once on two cores, made each case's step 3x slower."""
+    and made two runs side by side, in separate processes on two cores, 3x slower each."""
     s = 0.0
     for i in range(a.size):
         s += a[i] * b[i]
@@ -316,8 +323,7 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
     for i in range(n):
         r[i] = b[i] - r[i]
     z = np.empty(n)
-    _dic_apply(lp, li, ld, up, ui, ud, dinv, bounds, r, z)
-    _coarse_correct(lf, agg, r, rc, z)
+    _precondition(lp, li, ld, up, ui, ud, dinv, bounds, lf, agg, r, rc, z)
     pdir = z.copy()
     rz = _dot(r, z)
     q = np.empty(n)
@@ -333,8 +339,7 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
             r[i] -= alpha * q[i]
             rr += r[i] * r[i]
         res = math.sqrt(rr) / bnorm
-        _dic_apply(lp, li, ld, up, ui, ud, dinv, bounds, r, z)
-        _coarse_correct(lf, agg, r, rc, z)
+        _precondition(lp, li, ld, up, ui, ud, dinv, bounds, lf, agg, r, rc, z)
         rz_new = _dot(r, z)
         beta = rz_new / rz
         for i in range(n):

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from . import store
 from .runner import Interrupted, run_study, select_cases, statuses
-from .study import StudyError, estimate_cost, load_studies, parse_studies
+from .study import StudyError, estimate_cost, load_studies, load_study, parse_studies
 from .tables import case_table, format_table
 
 EPILOG = """examples:
@@ -72,11 +72,7 @@ def _stored_study(root: Path, name: str, fidelity: str | None):
     if saved is not None:
         studies = parse_studies(saved["text"], root / saved["name"] / "study.json", fidelity or saved["fidelity"])
         return next(s for s in studies if s.part == saved.get("part"))
-    studies = load_studies(name, fidelity)
-    if len(studies) > 1:
-        raise StudyError(f"{name} is a suite of {len(studies)} studies; name one of them: "
-                         f"{', '.join(s.name for s in studies)}")
-    return studies[0]
+    return load_study(name, fidelity)
 
 
 def _dry_run(root, study, retry_failed, counted: set) -> float:

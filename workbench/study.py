@@ -244,9 +244,13 @@ def _selector(path, key, table, grid, cases) -> str:
 
 def load_study(name_or_path: str, fidelity: str | None = None) -> Study:
     """Parse, validate and expand a study file (a name in studies/ or a path) into its cases.
-    ``fidelity`` overrides the file's (and any fidelity in its grid)."""
-    path = resolve(name_or_path)
-    return parse_study(path.read_text(), path, fidelity)
+    ``fidelity`` overrides the file's (and any fidelity in its grid). A suite of several
+    studies is refused, naming them."""
+    studies = load_studies(name_or_path, fidelity)
+    if len(studies) > 1:
+        raise StudyError(f"{name_or_path} is a suite of {len(studies)} studies; name one of them: "
+                         f"{', '.join(s.name for s in studies)}")
+    return studies[0]
 
 
 def load_studies(name_or_path: str, fidelity: str | None = None) -> list[Study]:
