@@ -13,7 +13,7 @@ import numpy as np
 
 from .kernel import kernel_dwdr, kernel_w
 from .neighbours import row_weight
-from .pressure import mirror_jump
+from .pressure import mirror_jump, wall_axes
 
 
 @numba.njit(cache=True, parallel=True)
@@ -120,8 +120,8 @@ def renormalise(mxx, mxy, myx, myy, sx, sy):
 
 
 @numba.njit(cache=True, parallel=True)
-def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, corrected, rho0, mirrored, normal, us,
-                      vs, neumann, tangent, wet, gx, gy):
+def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, corrected, rho0, mirrored, normal, side,
+                      curtain, us, vs, neumann, tangent, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
     ``corrected`` the difference form sum_b V_b (P_b - P_a) grad W renormalised by the
     kernel's first moment (Bonet & Lok 1999), with V_b = m_b/rho0 and divided by rho0.
@@ -149,7 +149,8 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, correct
                 dw = kernel_dwdr(r, h) / r
                 pb = p[b]
                 if mirrored[b]:
-                    pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx, dy, normal[b, 0], normal[b, 1], neumann, tangent)
+                    nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
+                    pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx, dy, nx, ny, neumann, tangent)
                 mb = row_weight(weight, a, k, weighted) * m[b]
                 if corrected:
                     vb = wet[b] * mb / rho0

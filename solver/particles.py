@@ -34,11 +34,17 @@ class Particles:
     side: np.ndarray     # 0, or -1 / +1 for the seaward / lee particle group of a curtain
     mirror: np.ndarray   # for a dummy: index of the wall particle whose pressure it takes
     face: np.ndarray     # SEAWARD_FACE / LEE_FACE for wall particles on the structure's faces
-    normal: np.ndarray   # [n, 2] 0/1 masks of the axes a boundary particle's wall faces along
+    normal: np.ndarray   # [n, 2] 0/1 masks of the axes a flume wall particle's wall faces along
     n_fluid: int
     n_wall: int
     curtain_x: float     # x of the curtain's centre plane (inf when there is none)
     curtain_tip: float   # y of the curtain's lower edge (inf when there is none)
+    spacing: float = 0.0 # l0
+
+    @property
+    def curtain(self) -> np.ndarray:
+        """(x of the centre plane, y of the tip, l0), for ``pressure.wall_axes``."""
+        return np.array([self.curtain_x, self.curtain_tip, self.spacing])
 
     @property
     def n_active(self) -> int:
@@ -127,12 +133,13 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
     if isinstance(scene.structure, Curtain):
         curtain_x = scene.curtain_x
         tip = curtain_tip = scene.curtain_tip
-        # The tip row faces down as well as sideways.
-        for cy, normal in ((np.array([tip + 0.5 * l0]), corner), (np.arange(tip + 1.5 * l0, top_right, l0), vertical)):
-            walls.append(("wall", _wall_block([curtain_x - 0.5 * l0], cy, normal, side=-1, face=SEAWARD_FACE)))
-            walls.append(("dummy", _wall_block(curtain_x - 0.5 * l0 + layers, cy, normal, side=-1)))
-            walls.append(("wall", _wall_block([curtain_x + 0.5 * l0], cy, normal, side=1, face=LEE_FACE)))
-            walls.append(("dummy", _wall_block(curtain_x + 0.5 * l0 - layers, cy, normal, side=1)))
+        # Which of its axes a curtain particle's wall faces along depends on where the fluid
+        # particle looking at it lies (``pressure.wall_axes``), not on the particle.
+        cy = np.arange(tip + 0.5 * l0, top_right, l0)
+        walls.append(("wall", _wall_block([curtain_x - 0.5 * l0], cy, vertical, side=-1, face=SEAWARD_FACE)))
+        walls.append(("dummy", _wall_block(curtain_x - 0.5 * l0 + layers, cy, vertical, side=-1)))
+        walls.append(("wall", _wall_block([curtain_x + 0.5 * l0], cy, vertical, side=1, face=LEE_FACE)))
+        walls.append(("dummy", _wall_block(curtain_x + 0.5 * l0 - layers, cy, vertical, side=1)))
         keep = ~((np.abs(fx - curtain_x) < l0) & (fy > tip))
         fx, fy, fm = fx[keep], fy[keep], fm[keep]
 
@@ -170,4 +177,5 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
     p[nf + nw:] = p[mirror[nf + nw:]]
 
     return Particles(x=x, y=y, u=u, v=v, p=p, m=m, kind=kind, side=side, mirror=mirror, face=face, normal=normal,
-                     n_fluid=nf, n_wall=nw, curtain_x=float(curtain_x), curtain_tip=float(curtain_tip))
+                     n_fluid=nf, n_wall=nw, curtain_x=float(curtain_x), curtain_tip=float(curtain_tip),
+                     spacing=l0)

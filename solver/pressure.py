@@ -37,24 +37,44 @@ DIC_BLOCKS = 8  # diagonal blocks of the incomplete Cholesky factor, swept in pa
 
 
 @numba.njit(cache=True, inline="always")
+def wall_axes(nxb, nyb, sb, xa, ya, curtain):
+    """How much (0 to 1) of boundary particle b's wall faces fluid particle a along x and
+    along y: the masks ``normal`` of b for a flume wall. A curtain's depend on a's level,
+    ``curtain`` = (x of its centre plane, y of its tip, l0): its faces bound the water
+    above the tip's level (the x axis), its underside the water below it (the y axis),
+    blended over l0 about the tip's level (a particle sitting at the level would otherwise
+    flip its wall's pressure from one step to the next). Taken from b's own mask, the
+    faces' x-Neumann reached the water passing under the tip and took a share (the kernel
+    weight of the curtain's particles) of its horizontal velocity every step, a drag
+    growing as 1/dt: Kt at d_immer/d = 0.5 fell from 0.63 to 0.44 as the Courant number
+    went from 0.2 to 0.025 (eps = 0.3, draft), and the seaward pressure at the tip lost
+    its dynamic part."""
+    if sb == 0:
+        return nxb, nyb
+    beside = min(1.0, max(0.0, (ya - curtain[1]) / curtain[2] + 0.5))
+    return beside, 1.0 - beside
+
+
+@numba.njit(cache=True, inline="always")
 def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
     """P_b - P_a for a mirrored boundary particle b seen from fluid particle a, with
     (dx, dy) = r_a - r_b: the projection's Neumann condition on the wall's normal axes
-    (nx, ny); along the wall's tangent, a's pressure gradient (gxa, gya) = grad P / rho0
-    of the step before, times ``tangent`` = rho0."""
+    (nx, ny: masks, or shares from 0 to 1 that blend the two conditions); along the wall's
+    tangent, a's pressure gradient (gxa, gya) = grad P / rho0 of the step before, times
+    ``tangent`` = rho0."""
     return (-neumann * (usa * dx * nx + vsa * dy * ny)
             - tangent * (gxa * dx * (1.0 - nx) + gya * dy * (1.0 - ny)))
 
 
 @numba.njit(cache=True, parallel=True)
-def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, table, count, weight, h, unknown,
-                 n_unknown, known, neumann, tangent):
+def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight, h,
+                 unknown, n_unknown, known, neumann, tangent):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
     pressure continued by the Neumann condition dP/dn = (rho0/dt) u* . n of the
     projection along its wall's normal axes and by a's pressure gradient of the step
-    before along the wall (``mirror_jump``; ``normal`` masks the axes; neumann = rho0/dt
+    before along the wall (``mirror_jump``; ``wall_axes`` masks the axes; neumann = rho0/dt
     and tangent = rho0, or both 0 for the homogeneous condition of the paper's dummies);
     its known part moves to the right-hand side (on tangential axes u* would add a spurious
     (rho0/dt) u_t dx). Other known neighbours (the free surface) contribute A_ab known_b.
@@ -103,8 +123,8 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, wet, n_active, 
             rs = rho[a] + rho[b]
             coef = -8.0 * m[a] * row_weight(weight, a, k, weighted) * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
             if mirrored[b]:
-                bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx, dy, normal[b, 0], normal[b, 1],
-                                                     neumann, tangent)
+                nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
+                bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx, dy, nx, ny, neumann, tangent)
                 continue
             diag += coef
             j = unknown[b]

@@ -78,6 +78,7 @@ class ISPHState:
         self.side = particles.side
         self.mirror = particles.mirror
         self.normal = particles.normal
+        self.curtain = particles.curtain
         self.nf = particles.n_fluid
         self.na = particles.n_active
         self.rho = np.full(n, numerics.rho0)
@@ -161,8 +162,8 @@ class ISPHState:
             fluid_surface = np.flatnonzero(self.surface[:nf])
             p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
-            self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal, self.wet,
-            na, self.table, self.count, self.weight, h, unknown, interior.size, p, neumann, tangent)
+            self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal, self.side,
+            self.curtain, self.wet, na, self.table, self.count, self.weight, h, unknown, interior.size, p, neumann, tangent)
         m_i, rho_i = self.m[interior], rho_a[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if num.source == "mixed":
@@ -179,8 +180,8 @@ class ISPHState:
             w = self.mirror[self.dummies]
             p[self.dummies] = p[w]
         pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, self.weight, h,
-                          num.gradient == "corrected", num.rho0, self.mirrored, self.normal, self.us, self.vs, neumann,
-                          tangent, self.wet, self.gx, self.gy)
+                          num.gradient == "corrected", num.rho0, self.mirrored, self.normal, self.side, self.curtain,
+                          self.us, self.vs, neumann, tangent, self.wet, self.gx, self.gy)
         corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
                   nf, dt, num.position_update == "centred")
         if num.surface_filter > 0.0:

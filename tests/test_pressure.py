@@ -1,7 +1,8 @@
 """The pressure Poisson equation (paper Eqs 10, 16) on a disordered particle set around a
 curtain (its tip band's weighted pairs included): the matrix is symmetric positive definite, the preconditioned CG agrees with a direct sparse
-solve (and its iterations do not grow with resolution), and the corrected pressure gradient
-is exact for a linear field."""
+solve (and its iterations do not grow with resolution), the corrected pressure gradient
+is exact for a linear field, and a curtain's Neumann condition holds back only the water
+that its faces and underside bound."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -57,7 +58,7 @@ def ppe_matrix(s, dt=1e-3):
     us, vs = np.zeros(p.size), np.full(p.size, -num.gravity * dt)
     known = num.rho0 * num.gravity * np.clip(D - s["y"], 0, None)
     indptr, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
-                                             s["wet"], p.n_active, s["table"], s["count"], s["weight"], s["h"],
+                                             p.side, p.curtain, s["wet"], p.n_active, s["table"], s["count"], s["weight"], s["h"],
                                              s["unknown"], s["interior"].size, known, num.rho0 / dt, num.rho0)
     n = s["interior"].size
     return sp.csr_matrix((data, indices, indptr), shape=(n, n)), indptr, indices, data, bc
@@ -132,7 +133,7 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
     none = np.zeros(p.size, bool)
     zero = np.zeros(p.size)
     pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"], True,
-                      num.rho0, none, p.normal, zero, zero, 0.0, 0.0, np.ones(p.size), gx, gy)
+                      num.rho0, none, p.normal, p.side, p.curtain, zero, zero, 0.0, 0.0, np.ones(p.size), gx, gy)
     fluid = np.arange(p.n_fluid)
     only_fluid = np.array([np.all(s["table"][a, :s["count"][a]] < p.n_fluid) for a in fluid])
     assert only_fluid.sum() > 50 and (s["y"][fluid[only_fluid]] > D - 2 * s["scene"].spacing).any()
@@ -141,8 +142,38 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
     # the paper's symmetric form (14) is not exact there: the check can fail
     sx, sy = np.zeros(p.n_fluid), np.zeros(p.n_fluid)
     pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"], False,
-                      num.rho0, none, p.normal, zero, zero, 0.0, 0.0, np.ones(p.size), sx, sy)
+                      num.rho0, none, p.normal, p.side, p.curtain, zero, zero, 0.0, 0.0, np.ones(p.size), sx, sy)
     assert np.max(np.abs(sy[only_fluid] * num.rho0 - c)) > 0.01 * abs(c)
+
+
+def test_curtain_walls_hold_back_only_the_water_they_bound(disordered):
+    """Water streaming at U past a curtain in hydrostatic pressure: the projection's Neumann
+    condition dP/dn = rho0 u*.n/dt must stop the flow into the seaward face (fluid beside
+    it feels ~rho0 U/dt) but not the flow passing under the tip (below it, and at the
+    corner, grad P stays hydrostatic). Taking each face particle's own x axis from every
+    side pushed the water under the tip back by a share of rho0 U/dt each step, a drag
+    that grew as the step shrank (Kt 0.63 -> 0.44 from Courant 0.2 to 0.025, draft)."""
+    s = disordered
+    p, num = s["p"], s["scene"].numerics
+    dt, speed, g = 1e-3, 0.3, num.gravity
+    x, y, h = s["x"], s["y"], s["h"]
+    pressure = num.rho0 * g * (D - y)
+    us, vs = np.full(p.size, speed), np.full(p.size, -g * dt)
+    gx, gy = np.zeros(p.n_fluid), np.full(p.n_fluid, -g)
+    pressure_gradient(x, y, pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], h, True,
+                      num.rho0, s["mirrored"], p.normal, p.side, p.curtain, us, vs, num.rho0 / dt, num.rho0,
+                      s["wet"], gx, gy)
+    fluid = np.arange(p.n_fluid)
+    sees_curtain = np.array([np.any(p.side[s["table"][a, :s["count"][a]]] != 0) for a in fluid])
+    clear_of_ends = (x[fluid] > 2 * h) & (x[fluid] < 1.0 - 2 * h)
+    below = sees_curtain & clear_of_ends & (y[fluid] < p.curtain_tip - p.spacing / 2)  # under wall_axes' ramp
+    next_to_face = (x[fluid] < p.curtain_x) & (x[fluid] > p.curtain_x - 1.2 * h)  # the first column
+    beside = sees_curtain & (y[fluid] > p.curtain_tip + h / 2) & next_to_face
+    assert below.sum() > 20 and beside.sum() >= 5
+    stop = speed / dt  # the deceleration that halts the stream in one step
+    np.testing.assert_allclose(gx[below], 0.0, atol=1e-6 * stop)
+    np.testing.assert_allclose(gy[below], -g, rtol=1e-6)
+    assert np.all(gx[beside] > 0.05 * stop)
 
 
 def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down():
