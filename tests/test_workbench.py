@@ -212,6 +212,11 @@ def test_a_suite_holds_studies_of_different_scenes_and_counts_a_shared_case_once
     out = capsys.readouterr().out
     each = {c.case_id: estimate_cost(c)["core_seconds"] for s in (wall, curtain) for c in s.cases}
     assert f"suite {p}: 3 studies, ~{sum(each.values()) / 60:.1f} core-minutes" in out
+    assert main(["study", str(p), "--dry-run", "--part", "curtain", "--workspace", str(tmp_path / "ws")]) == 0
+    out = capsys.readouterr().out
+    assert out.count("pending") == 2 and "suite" not in out and all(c.case_id in out for c in curtain.cases)
+    assert main(["study", str(p), "--dry-run", "--part", "pier", "--workspace", str(tmp_path / "ws")]) == 2
+    assert "--part pier: " in (err := capsys.readouterr().err) and "its parts: wall, curtain, again" in err
     bad = tmp_path / "bad.toml"
     bad.write_text(SUITE.replace("courant = [0.1, 0.2]", "courant = [0.1, -0.2]"))
     with pytest.raises(StudyError, match=r"bad.toml \[part.wall\]: \[grid\] courant = -0.2"):

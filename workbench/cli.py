@@ -15,6 +15,7 @@ EPILOG = """examples:
   workbench study curtain_sweep                   run the paper's curtain cases (draft fidelity), then the report
   workbench study curtain_sweep --fidelity paper  the same at the paper's l0 = d/20
   workbench study wall_reflection --dry-run       list cases, ids, status and estimated cost
+  workbench study resolution_tradeoff --part curtain_courant   one part of a suite
   workbench study my_study.toml --jobs 2          a study file anywhere
   workbench study curtain_sweep --scheduler tcp://10.0.0.5:8786   on a Dask cluster
   workbench status curtain_sweep --format csv     table of cases, status and key metrics
@@ -40,6 +41,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="particle spacing preset d/10, d/20, d/40 (overrides the study file)")
     s.add_argument("--jobs", type=int, help="cases run at once, >= 1 (default: all cores)")
     s.add_argument("--scheduler", help="Dask scheduler address: run the cases on that cluster")
+    s.add_argument("--part", action="append", metavar="NAME",
+                   help="of a suite, only the [part.NAME] study (repeat for several; default: every part)")
     s.add_argument("--retry-failed", action="store_true", help="rerun cases that failed before")
     s.add_argument("--dry-run", action="store_true", help="list cases, ids, status and estimated cost; run nothing")
     s.add_argument("--no-report", action="store_true", help="do not draw the report at the end")
@@ -108,7 +111,7 @@ def _report(root, study, out) -> None:
 def _study(args, root) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise StudyError(f"--jobs {args.jobs}: must be >= 1 (cases run at once)")
-    studies = load_studies(args.name, args.fidelity)
+    studies = _chosen_parts(load_studies(args.name, args.fidelity), args.name, args.part)
     if args.dry_run:
         counted: set = set()
         total = sum(_dry_run(root, study, args.retry_failed, counted) for study in studies)
@@ -116,6 +119,19 @@ def _study(args, root) -> int:
             print(f"suite {args.name}: {len(studies)} studies, ~{total / 60:.1f} core-minutes to run in all")
         return 0
     return max(_run_one(args, root, study) for study in studies)
+
+
+def _chosen_parts(studies: list, name: str, parts: list | None) -> list:
+    """The studies of a suite that ``--part`` names (all when it names none)."""
+    if not parts:
+        return studies
+    if studies[0].part is None:
+        raise StudyError(f"--part {parts[0]}: {name} is a study, not a suite; drop --part")
+    known = [s.part for s in studies]
+    for part in parts:
+        if part not in known:
+            raise StudyError(f"--part {part}: {name} has no such part; its parts: {', '.join(known)}")
+    return [s for s in studies if s.part in parts]
 
 
 def _run_one(args, root, study) -> int:
