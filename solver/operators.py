@@ -192,11 +192,14 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
 
 
 @numba.njit(cache=True, parallel=True)
-def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, weight, h, rho0, out):
+def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, weight, h, rho0, out):
     """Pressure of wall particles from their fluid neighbours: the Shepard average of
     P_f + grad P_f . (r_w - r_f) with the fluid's pressure gradient (rho0 gx, rho0 gy) of
     this step (Adami et al. 2012 take grad P = rho0 g, which misses the dynamic part);
-    zero for a dry wall particle."""
+    zero for a dry wall particle. A curtain's particles (the faces' loads, and so the
+    force) average the water their faces bound, weighted by ``pressure.wall_axes``' share
+    of the x axis: the water streaming under the tip, fast and low in pressure, is not
+    pressing on a face."""
     for k in numba.prange(walls.size):
         a = walls[k]
         weighted = weight[a, -1] != 0.0
@@ -209,6 +212,8 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, table, count, weight, h, rho0
             dx = x[a] - x[b]
             dy = y[a] - y[b]
             w = row_weight(weight, a, j, weighted) * kernel_w(math.sqrt(dx * dx + dy * dy), h)
+            if side[a] != 0:
+                w *= wall_axes(0.0, 0.0, side[a], x[b], y[b], curtain)[0]
             s += w * (p[b] + rho0 * (gx[b] * dx + gy[b] * dy))
             ws += w
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0

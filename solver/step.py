@@ -193,7 +193,7 @@ class ISPHState:
                             num.shifting, num.rho0)
         if not paper_walls:
             walls = self.walls
-            wall_pressure(self.xs, self.ys, p, self.gx, self.gy, nf, walls, self.table, self.count, self.weight, h,
-                          num.rho0, self.wall_out)
+            wall_pressure(self.xs, self.ys, p, self.gx, self.gy, nf, walls, self.side, self.curtain, self.table,
+                          self.count, self.weight, h, num.rho0, self.wall_out)
             p[walls] = self.wall_out
         return StepInfo(its, res, int(self.surface[:nf].sum()))
