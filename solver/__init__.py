@@ -16,13 +16,14 @@ from pathlib import Path as _Path
 import numba as _numba
 
 
-def _cache_dir(here: _Path) -> str:
-    """The cache folder of the solver sources in folder ``here``."""
-    digest = _hashlib.sha1(b"".join(p.read_bytes() for p in sorted(here.glob("*.py")))).hexdigest()[:12]
-    return _os.path.join(_os.environ.get("NUMBA_CACHE_DIR") or str(here / "__pycache__"), f"numba-{digest}")
+def _source_digest(here: _Path) -> str:
+    """A digest of the solver sources in folder ``here``."""
+    return _hashlib.sha1(b"".join(p.read_bytes() for p in sorted(here.glob("*.py")))).hexdigest()[:12]
 
 
-_numba.config.CACHE_DIR = _cache_dir(_Path(__file__).resolve().parent)
+_here = _Path(__file__).resolve().parent
+_numba.config.CACHE_DIR = _os.path.join(_os.environ.get("NUMBA_CACHE_DIR") or str(_here / "__pycache__"),
+                                        f"numba-{_source_digest(_here)}")
 
 # the kernels' modules come after the cache folder is set (their decorators read it)
 from .scene import Curtain, Numerics, Scene, SceneError, SolitaryWave, VerticalWall  # noqa: E402

@@ -39,7 +39,7 @@ class Particles:
     n_wall: int
     curtain_x: float     # x of the curtain's centre plane (inf when there is none)
     curtain_tip: float   # y of the curtain's lower edge (inf when there is none)
-    spacing: float = 0.0 # l0
+    spacing: float = 0.0  # l0
 
     @property
     def curtain(self) -> np.ndarray:

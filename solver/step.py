@@ -162,8 +162,9 @@ class ISPHState:
             fluid_surface = np.flatnonzero(self.surface[:nf])
             p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
-            self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal, self.side,
-            self.curtain, self.wet, na, self.table, self.count, self.weight, h, unknown, interior.size, p, neumann, tangent)
+            self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
+            self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, unknown, interior.size, p,
+            neumann, tangent)
         m_i, rho_i = self.m[interior], rho_a[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if num.source == "mixed":

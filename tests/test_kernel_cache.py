@@ -11,11 +11,11 @@ import solver
 
 def test_the_kernel_cache_is_rebuilt_when_any_solver_source_changes(tmp_path):
     here = Path(solver.__file__).resolve().parent
-    assert numba.config.CACHE_DIR == solver._cache_dir(here)
+    assert numba.config.CACHE_DIR.endswith(f"numba-{solver._source_digest(here)}")
     copy = tmp_path / "solver"
     copy.mkdir()
     for f in here.glob("*.py"):
         shutil.copy(f, copy / f.name)
-    assert solver._cache_dir(copy) == solver._cache_dir(here)
+    assert solver._source_digest(copy) == solver._source_digest(here)
     (copy / "pressure.py").write_text((copy / "pressure.py").read_text() + "\n# changed\n")
-    assert solver._cache_dir(copy) != solver._cache_dir(here)
+    assert solver._source_digest(copy) != solver._source_digest(here)

@@ -58,8 +58,9 @@ def ppe_matrix(s, dt=1e-3):
     us, vs = np.zeros(p.size), np.full(p.size, -num.gravity * dt)
     known = num.rho0 * num.gravity * np.clip(D - s["y"], 0, None)
     indptr, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
-                                             p.side, p.curtain, s["wet"], p.n_active, s["table"], s["count"], s["weight"], s["h"],
-                                             s["unknown"], s["interior"].size, known, num.rho0 / dt, num.rho0)
+                                             p.side, p.curtain, s["wet"], p.n_active, s["table"], s["count"],
+                                             s["weight"], s["h"], s["unknown"], s["interior"].size, known,
+                                             num.rho0 / dt, num.rho0)
     n = s["interior"].size
     return sp.csr_matrix((data, indices, indptr), shape=(n, n)), indptr, indices, data, bc
 

@@ -32,4 +32,3 @@ def test_two_threads_give_the_one_thread_result_bit_for_bit():
         a, b = getattr(one, name), getattr(two, name)
         assert np.array_equal(a, b), f"{name}: largest difference {np.max(np.abs(a - b)):.3e}"
     assert np.ptp(one.u[:one.nf]) > 0.05     # the wave moved the water
-
