@@ -111,7 +111,7 @@ def _report(root, study, out) -> None:
 def _study(args, root) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise StudyError(f"--jobs {args.jobs}: must be >= 1 (cases run at once)")
-    studies = _chosen_parts(load_studies(args.name, args.fidelity), args.name, args.part)
+    studies = load_studies(args.name, args.fidelity, args.part)
     if args.dry_run:
         counted: set = set()
         total = sum(_dry_run(root, study, args.retry_failed, counted) for study in studies)
@@ -119,19 +119,6 @@ def _study(args, root) -> int:
             print(f"suite {args.name}: {len(studies)} studies, ~{total / 60:.1f} core-minutes to run in all")
         return 0
     return max(_run_one(args, root, study) for study in studies)
-
-
-def _chosen_parts(studies: list, name: str, parts: list | None) -> list:
-    """The studies of a suite that ``--part`` names (all when it names none)."""
-    if not parts:
-        return studies
-    if studies[0].part is None:
-        raise StudyError(f"--part {parts[0]}: {name} is a study, not a suite; drop --part")
-    known = [s.part for s in studies]
-    for part in parts:
-        if part not in known:
-            raise StudyError(f"--part {part}: {name} has no such part; its parts: {', '.join(known)}")
-    return [s for s in studies if s.part in parts]
 
 
 def _run_one(args, root, study) -> int:

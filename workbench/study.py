@@ -253,14 +253,24 @@ def load_study(name_or_path: str, fidelity: str | None = None) -> Study:
     return studies[0]
 
 
-def load_studies(name_or_path: str, fidelity: str | None = None) -> list[Study]:
+def load_studies(name_or_path: str, fidelity: str | None = None, parts: list | None = None) -> list[Study]:
     """The studies of a file: the one study of a study file, or the parts of a suite in
-    file order. A suite (``[suite]`` name, description, fidelity) holds studies that one
-    question needs but one grid cannot cross, e.g. several scenes, or knobs varied one at a
-    time: each ``[part.NAME]`` table is a study file's content ([part.NAME.study],
-    [part.NAME.scene], ...), run and stored as the study SUITE-NAME."""
+    file order (only those named in ``parts``, when given). A suite (``[suite]`` name,
+    description, fidelity) holds studies that one question needs but one grid cannot
+    cross, e.g. several scenes, or knobs varied one at a time: each ``[part.NAME]`` table is
+    a study file's content ([part.NAME.study], [part.NAME.scene], ...), run and stored as
+    the study SUITE-NAME."""
     path = resolve(name_or_path)
-    return parse_studies(path.read_text(), path, fidelity)
+    studies = parse_studies(path.read_text(), path, fidelity)
+    if not parts:
+        return studies
+    if studies[0].part is None:
+        raise StudyError(f"--part {parts[0]}: {name_or_path} is a study, not a suite; drop --part")
+    known = [s.part for s in studies]
+    for part in parts:
+        if part not in known:
+            raise StudyError(f"--part {part}: {name_or_path} has no such part; its parts: {', '.join(known)}")
+    return [s for s in studies if s.part in parts]
 
 
 def parse_studies(text: str, path, fidelity: str | None = None) -> list[Study]:
