@@ -108,6 +108,25 @@ def _report(root, study, out) -> None:
     print(f"report: {folder} ({len(written)} files)")
 
 
+def _suite_report(root, studies, out) -> None:
+    """A suite's trade report (OUT/<suite>), after its parts' own reports."""
+    if studies[0].part is None:
+        return
+    from .report import write_suite_report
+    name = studies[0].name[: -len(studies[0].part) - 1]
+    folder = Path(out) / name
+    written = write_suite_report(root, name, studies, folder)
+    print(f"report: {folder} ({len(written)} files: the speed-accuracy trade of its {len(studies)} parts)")
+
+
+def _stored_studies(root: Path, name: str, fidelity: str | None) -> list:
+    """A study as last run (``_stored_study``), or each part of a suite as last run."""
+    if store.saved_study(root, Path(name).stem if name.endswith(".toml") else name) is not None:
+        return [_stored_study(root, name, fidelity)]
+    return [_stored_study(root, s.name, fidelity) if store.saved_study(root, s.name) else s
+            for s in load_studies(name, fidelity)]
+
+
 def _study(args, root) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise StudyError(f"--jobs {args.jobs}: must be >= 1 (cases run at once)")
@@ -118,7 +137,10 @@ def _study(args, root) -> int:
         if len(studies) > 1:
             print(f"suite {args.name}: {len(studies)} studies, ~{total / 60:.1f} core-minutes to run in all")
         return 0
-    return max(_run_one(args, root, study) for study in studies)
+    code = max([_run_one(args, root, study) for study in studies])
+    if not args.no_report:
+        _suite_report(root, studies, args.out)
+    return code
 
 
 def _run_one(args, root, study) -> int:
@@ -205,7 +227,10 @@ def main(argv=None) -> int:
             return _show(root, args.ids)
         if args.verb == "report":
             for name in args.names:
-                _report(root, _stored_study(root, name, args.fidelity), args.out)
+                studies = _stored_studies(root, name, args.fidelity)
+                for study in studies:
+                    _report(root, study, args.out)
+                _suite_report(root, studies, args.out)
             return 0
     except StudyError as exc:
         print(f"workbench: {exc}", file=sys.stderr)

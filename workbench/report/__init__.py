@@ -6,6 +6,8 @@ what exists and names what is missing.
     wall studies      fig2_wall_runup, fig3_wall_force
     curtain studies   fig4_curtain_snapshots, fig5_transmitted_profiles, fig6_coefficients,
                       fig7_curtain_force (eps = 0.3), fig8_curtain_force (eps = 0.6)
+    a suite           trade (error against cost over its parts' ladders and knobs),
+                      trade.md, trade.csv, convergence.csv
 """
 from __future__ import annotations
 
@@ -18,9 +20,10 @@ from .curtain import (epsilons, fig4_curtain_snapshots, fig5_transmitted_profile
 from .stored import stored_cases
 from .style import save
 from .summary import write_summary
+from .trade import write_trade_report
 from .wall import fig2_wall_runup, fig3_wall_force
 
-__all__ = ["write_report", "fig2_wall_runup", "fig3_wall_force", "fig4_curtain_snapshots",
+__all__ = ["write_report", "write_suite_report", "fig2_wall_runup", "fig3_wall_force", "fig4_curtain_snapshots",
            "fig5_transmitted_profiles", "fig6_coefficients", "fig_curtain_force"]
 
 
@@ -40,15 +43,27 @@ def figures(study, cases) -> dict:
     return out
 
 
+def provenance(name: str, cases) -> dict:
+    """What a saved figure carries: the study, the drawing commit, the results' commits
+    and the case ids."""
+    commits = sorted({(c.record.get("provenance") or {}).get("git", {}).get("commit", "unknown")[:10]
+                      for c in cases if c.result is not None}) or ["none"]
+    git = store.git_state()
+    return {"study": name, "commit": f"{git['commit'][:10]}{' (dirty)' if git['dirty'] else ''}",
+            "result_commits": commits, "cases": [c.case.case_id for c in cases if c.result is not None]}
+
+
+def write_suite_report(root: Path, name: str, studies, folder: Path) -> list[Path]:
+    """The trade figure and tables of a suite's parts together (``report.trade``)."""
+    cases = [c for study in studies for c in stored_cases(root, study)]
+    return write_trade_report(cases, folder, provenance(name, cases))
+
+
 def write_report(root: Path, study, folder: Path) -> list[Path]:
     """Draw every figure of the study into ``folder`` (PDF and PNG), its animation (GIF)
     and its summary; returns the files written."""
     cases = stored_cases(root, study)
-    commits = sorted({(c.record.get("provenance") or {}).get("git", {}).get("commit", "unknown")[:10]
-                      for c in cases if c.result is not None}) or ["none"]
-    git = store.git_state()
-    meta = {"study": study.name, "commit": f"{git['commit'][:10]}{' (dirty)' if git['dirty'] else ''}",
-            "result_commits": commits, "cases": [c.case.case_id for c in cases if c.result is not None]}
+    meta = provenance(study.name, cases)
     written = []
     for stem, fig in figures(study, cases).items():
         written += save(fig, folder, stem, dict(meta, title=f"{stem} of study {study.name}"))

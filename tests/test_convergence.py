@@ -1,0 +1,89 @@
+"""Richardson extrapolation and the grid convergence index (workbench.convergence), and the
+speed-accuracy trade report of a suite: a flume ladder of spacings and a Courant knob,
+run at CI size, drawn as error against cost with the exact solitary wave as reference."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from workbench.cli import main
+from workbench.convergence import richardson
+from workbench.references import exact_froude
+
+H = np.array([1 / 40, 1 / 30, 1 / 20, 1 / 15, 1 / 10])
+
+
+@pytest.mark.parametrize("p", [1.0, 1.5, 2.0, 3.0])
+def test_richardson_recovers_the_limit_and_order_of_a_power_law(p):
+    f0, c = 0.54, -0.9
+    conv = richardson(H[::-1], f0 + c * H[::-1] ** p)  # any order of the points
+    assert conv.observed
+    assert conv.order == pytest.approx(p, abs=0.011)
+    assert conv.estimate == pytest.approx(f0, abs=1e-4 * abs(c))
+    true_error = abs(conv.values[0] - f0)
+    # Roache's GCI (Fs = 1.25) bounds the finest value's error, without overstating it 3-fold
+    assert true_error <= conv.error_bar <= 3.0 * true_error
+    assert conv.verdict(0.05).startswith("converged")
+    assert conv.verdict(true_error / 10).startswith("not converged")
+
+
+def test_a_ladder_that_oscillates_or_diverges_shows_no_order():
+    wobble = richardson(H, 0.5 + 0.01 * np.array([1, -1, 1, -1, 1]))
+    growing = richardson(H, 0.5 - 0.02 * np.log(H / H[-1]) ** 2)  # changes grow as h shrinks
+    for conv in (wobble, growing):
+        assert not conv.observed
+        assert conv.estimate == conv.values[0]  # the finest value, not an extrapolation
+        r = conv.spacings[1] / conv.spacings[0]
+        assert conv.error_bar == pytest.approx(3.0 * conv.change / (r - 1.0))  # Fs = 3, p = 1
+    assert wobble.verdict(0.001).startswith("not converged: 0.51 +- 0.18 (no observed order")
+
+
+def test_two_spacings_give_the_cautious_error_bar_and_one_gives_none():
+    two = richardson([0.05, 0.1], [0.80, 0.75])
+    assert not two.observed and two.estimate == 0.80
+    assert two.error_bar == pytest.approx(3.0 * 0.05 / (2.0 - 1.0))
+    one = richardson([0.05], [0.8])
+    assert np.isnan(one.error_bar) and one.verdict(0.02) == "one spacing: no verdict"
+    with pytest.raises(ValueError, match="spacings must differ"):
+        richardson([0.05, 0.05], [0.8, 0.81])
+
+
+SCENE = """scene = "flume"
+duration = 1.0
+[part.{part}.scene]
+depth = 0.2
+length = 2.4
+crest_x = 0.5
+gauges = [0.7, 1.5]
+epsilon = 0.3
+"""
+TRADE_SUITE = ("[suite]\nname = \"mini_trade\"\n"
+               + "[part.ladder.study]\n" + SCENE.format(part="ladder")
+               + "[part.ladder.grid]\nl0 = [0.025, 0.02, 0.0166666666667]\n"
+               + "[part.courant.study]\n" + SCENE.format(part="courant")
+               + "l0 = 0.02\n[part.courant.grid]\ncourant = [0.1, 0.3]\n")
+
+
+def test_a_suite_ends_in_a_trade_report_of_error_against_cost(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mini_trade.toml").write_text(TRADE_SUITE)
+    assert main(["study", "mini_trade.toml", "--jobs", "2"]) == 0
+    folder = tmp_path / "reports" / "mini_trade"
+    for name in ("trade.png", "trade.pdf", "trade.md", "trade.csv", "convergence.csv"):
+        assert (folder / name).stat().st_size > 300, name
+    trade = pd.read_csv(folder / "trade.csv")
+    celerity = trade[trade.metric == "celerity / sqrt(g d)"]
+    # the ladder's three spacings and the knob at C = 0.3 (C = 0.1 is the default: a ladder rung)
+    assert sorted(celerity["d/l0"].round(1)) == [8.0, 10.0, 10.0, 12.0]
+    assert list(celerity[celerity.knob != "ladder"].knob) == ["C 0.3"]
+    exact = exact_froude(0.3)
+    assert np.allclose(celerity.reference, exact)
+    assert np.allclose(celerity.error, (celerity.value - exact) / exact)
+    assert (celerity.error.abs() < 0.1).all()  # the crest travels within 10% of the exact celerity
+    assert (celerity.core_s > 0).all() and (celerity.us > 0).all()
+    conv = pd.read_csv(folder / "convergence.csv")
+    assert set(conv.metric) == {"celerity / sqrt(g d)", "crest ratio, last gauge / first"}
+    assert (conv["d/l0"] == "12, 10, 8").all()
+    # the same report is redrawn from the stored results alone
+    (folder / "trade.png").unlink()
+    assert main(["report", "mini_trade.toml"]) == 0
+    assert (folder / "trade.png").is_file()

@@ -1,0 +1,120 @@
+"""The speed-accuracy trade of a suite (``workbench.trade``): a figure of each metric's
+error against the cost of its case, log-log, and its tables (trade.md, trade.csv,
+convergence.csv).
+
+    trade            (a) the flume: celerity and crest against exact theory; (b) the wall:
+                     run-up and force against the ladder's Richardson estimate, run-up
+                     against Su & Mirie too; (c) the curtain's Kt and Kr, (d) its force,
+                     against the Richardson estimate. A line per scene and metric over the
+                     ladder of spacings; the presets' spacings marked (draft d/10, paper
+                     d/20, fine d/40); the knobs (Courant number, h/l0, PPE tolerance) as
+                     crosses beside the paper point they vary.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from solver.scene import FIDELITY_DEPTH_FRACTION
+
+from ..trade import trade_table
+from .style import colours, figure, save
+from .summary import _fmt, _md_row
+
+FLOOR = 1e-4  # errors below this are drawn on it (a log axis has no zero)
+PRESET_MARKERS = {"draft": "o", "paper": "s", "fine": "D"}
+PANELS = (("flume", None, "(a) flume: against the exact solitary wave"),
+          ("wall", None, "(b) vertical wall"),
+          ("curtain", ("Kt", "Kr"), "(c) curtain: Kt, Kr (absolute error)"),
+          ("curtain", ("F_max / (rho g d^2)",), "(d) curtain force"))
+LINESTYLES = ("-", "--", ":", "-.")
+
+
+def preset_of(layers: float) -> str | None:
+    """'draft' / 'paper' / 'fine' for a spacing of d/``layers`` that one of them uses."""
+    for name, fraction in FIDELITY_DEPTH_FRACTION.items():
+        if abs(layers * fraction - 1.0) < 1e-6:
+            return name
+    return None
+
+
+def fig_trade(errors):
+    """Error against cost (core-minutes), one line per scene and metric (module doc)."""
+    fig, axes = figure(2, 2, figsize=(10.5, 8.0))
+    for ax, (kind, metrics, title) in zip(axes.flat, PANELS):
+        rows = errors[(errors.kind == kind) & errors.error.notna()] if len(errors) else errors
+        if metrics is not None and len(rows):
+            rows = rows[rows.metric.isin(metrics)]
+        groups = list(dict.fromkeys(rows.group)) if len(rows) else []
+        names = list(dict.fromkeys(rows.metric)) if len(rows) else []
+        palette = colours(len(groups))
+        for (group, colour) in zip(groups, palette):
+            for metric, ls in zip(names, LINESTYLES):
+                sel = rows[(rows.group == group) & (rows.metric == metric)]
+                ladder = sel[sel.knob == "ladder"].sort_values("core_s")
+                x, y = ladder.core_s / 60.0, np.maximum(ladder.error.abs(), FLOOR)
+                ax.plot(x, y, color=colour, ls=ls, lw=1.0, label=f"{metric}, {_short(group)}",
+                        gid=f"{metric} {group}")
+                for xi, yi, layers in zip(x, y, ladder["d/l0"]):
+                    preset = preset_of(layers)
+                    ax.plot(xi, yi, PRESET_MARKERS.get(preset, "."), color=colour, ms=5 if preset else 3)
+                knobs = sel[sel.knob != "ladder"]
+                for _, k in knobs.iterrows():
+                    ax.plot(k.core_s / 60.0, max(abs(k.error), FLOOR), "x", color=colour, ms=5)
+                    ax.annotate(k.knob, (k.core_s / 60.0, max(abs(k.error), FLOOR)), fontsize=5.5, color=colour,
+                                xytext=(2, 2), textcoords="offset points")
+        relative = not (kind == "curtain" and metrics == ("Kt", "Kr"))
+        ax.set(xscale="log", yscale="log", title=title, xlabel="cost of the case (core-minutes)",
+               ylabel="|relative error|" if relative else "|error|  (Kt, Kr units)")
+        if not groups:
+            ax.text(0.5, 0.5, "no finished ladder", transform=ax.transAxes, ha="center", color="grey")
+        else:
+            ax.legend(loc="lower left", fontsize=6, ncol=1)
+    for preset, marker in PRESET_MARKERS.items():
+        axes.flat[0].plot([], [], marker, color="grey", ls="none",
+                          label=f"{preset}: l0 = d/{1 / FIDELITY_DEPTH_FRACTION[preset]:.0f}")
+    axes.flat[0].plot([], [], "x", color="grey", ls="none", label="a knob at d/20")
+    axes.flat[0].legend(loc="lower left", fontsize=6)
+    fig.suptitle("Speed-accuracy trade: each metric's error against the cost of its case (references: exact "
+                 "theory for the flume, the ladder's Richardson estimate elsewhere)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _short(group: str) -> str:
+    return group.split(" (d =")[0].split(" ", 1)[1]
+
+
+def write_trade_tables(errors, convergence, folder: Path) -> list[Path]:
+    """trade.csv (every case and metric), convergence.csv and trade.md (both, readable)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    csv, conv_csv, md = folder / "trade.csv", folder / "convergence.csv", folder / "trade.md"
+    errors.to_csv(csv, index=False)
+    convergence.to_csv(conv_csv, index=False)
+    lines = ["# Speed-accuracy trade", "",
+             "Each metric's Richardson estimate over its ladder of spacings (f = f0 + C h^p fitted, h = l0/d), "
+             "the grid convergence index as its error bar, and the observed order p; then each case's error "
+             "against the reference (exact theory, else the estimate) beside its cost.", "",
+             "## Convergence", "", _md_row(["scene", "metric", "d/l0 ladder", "estimate", "error bar",
+                                             "observed order", "fit rms", "finest change"]), _md_row(["---"] * 8)]
+    for _, r in convergence.iterrows():
+        lines.append(_md_row([r.group, r.metric, r["d/l0"], _fmt(r.estimate), _fmt(r.error_bar),
+                              "none" if not np.isfinite(r.order) else f"{r.order:.2f}", _fmt(r.fit_rms),
+                              _fmt(r.finest_change)]))
+    lines += ["", "## Error against cost", "", _md_row(["scene", "metric", "d/l0", "knob", "core-min", "us/p-step",
+                                                         "value", "reference", "error"]), _md_row(["---"] * 9)]
+    for _, r in errors.iterrows():
+        err = "-" if not np.isfinite(r.error) else (f"{r.error:+.3f}" if r.absolute else f"{100 * r.error:+.1f}%")
+        lines.append(_md_row([r.group, r.metric, f"{r['d/l0']:.0f}", r.knob, f"{r.core_s / 60:.1f}",
+                              _fmt(r.us), _fmt(r.value), f"{_fmt(r.reference)} ({r.source})", err]))
+    md.write_text("\n".join(lines) + "\n")
+    return [csv, conv_csv, md]
+
+
+def write_trade_report(cases, folder: Path, meta: dict) -> list[Path]:
+    """The trade figure and tables of a suite's stored cases into ``folder``."""
+    errors, convergence = trade_table(cases)
+    written = write_trade_tables(errors, convergence, folder)
+    title = f"speed-accuracy trade of {meta['study']}"
+    return written + save(fig_trade(errors), folder, "trade", dict(meta, title=title))

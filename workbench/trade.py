@@ -1,0 +1,153 @@
+"""The speed-accuracy trade, read from stored cases: each metric's error against the best
+reference there is, beside what the case cost.
+
+Cases are grouped by their scene (kind, depth, eps, d_immer/d). In a group, the cases
+whose numerics are all default form its ladder of spacings; the others (a Courant number,
+a smoothing length, a PPE tolerance) are its knobs. Each metric's reference is exact theory
+where there is one (a solitary wave's celerity, and its crest, which must not fall over a
+flat bed) and otherwise the Richardson estimate of the group's ladder
+(``convergence.richardson``); the wall's run-up is set against Su & Mirie (1980) too.
+Errors are absolute for the coefficients Kt and Kr and the crest ratio, relative for the
+rest. Reads files only (no solver call).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+import pandas as pd
+
+import solver
+
+from .convergence import Convergence, richardson
+from .references import exact_froude, runup_su_mirie
+
+NUMERIC_DEFAULTS = {f.name: f.default for f in fields(solver.Numerics)}
+KNOB_NAMES = {"courant": "C", "h_over_l0": "h/l0", "ppe_tolerance": "tol"}
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A metric of one scene kind: its stored name, its scale ("1"; "d", "F" as in
+    ``tables.scaled``; "c0": over sqrt(g d)) and whether its error is absolute. ``exact``
+    gives its exact value where theory has one (None: the ladder's Richardson estimate is
+    the reference)."""
+
+    name: str
+    label: str
+    stored: str
+    scale: str = "1"
+    absolute: bool = False
+
+    def value(self, case) -> float:
+        v = case.metric(self.stored)
+        if self.scale == "d":
+            return v / case.depth
+        if self.scale == "F":
+            return v / case.rho_g_d2
+        if self.scale == "c0":
+            return v / np.sqrt(case.gravity * case.depth)
+        return v
+
+    def exact(self, case) -> float | None:
+        if self.name == "celerity":
+            return exact_froude(case.case.values["epsilon"])
+        if self.name == "crest":
+            return 1.0
+        return None
+
+
+METRICS = {
+    "flume": (Metric("celerity", "celerity / sqrt(g d)", "celerity", "c0"),
+              Metric("crest", "crest ratio, last gauge / first", "amplitude_ratio", absolute=True)),
+    "wall": (Metric("runup", "run-up / d", "runup_max", "d"),
+             Metric("force", "F_max / (rho g d^2)", "force_max", "F")),
+    "curtain": (Metric("Kt", "Kt", "Kt", absolute=True), Metric("Kr", "Kr", "Kr", absolute=True),
+                Metric("force", "F_max / (rho g d^2)", "force_max", "F")),
+}
+
+
+def scene_key(case) -> tuple:
+    v = case.case.values
+    return case.case.kind, round(float(v["depth"]), 9), round(float(v["epsilon"]), 9), v.get("immersion")
+
+
+def group_label(key: tuple) -> str:
+    kind, depth, eps, imm = key
+    return f"{kind} eps {eps:g}" + (f" d_immer/d {imm:g}" if imm is not None else "") + f" (d = {depth:g} m)"
+
+
+def knobs(case) -> dict:
+    """The numerics of a case that differ from ``solver.Numerics``' defaults."""
+    v = case.case.values
+    return {k: v[k] for k in NUMERIC_DEFAULTS if k in v and v[k] != NUMERIC_DEFAULTS[k]}
+
+
+def core_seconds(case) -> float:
+    rec = case.record
+    return float(rec.get("wall_seconds", np.nan)) * int(rec.get("threads", 1) or 1)
+
+
+def groups(cases) -> dict:
+    """scene key -> {"ladder": [cases], "knobs": [cases]}: finished cases only, each case
+    id once (a case on two parts' grids is the same run)."""
+    out: dict = {}
+    seen = set()
+    for c in cases:
+        if not c.complete or c.case.case_id in seen or c.case.kind not in METRICS:
+            continue
+        seen.add(c.case.case_id)
+        entry = out.setdefault(scene_key(c), {"ladder": [], "knobs": []})
+        entry["knobs" if knobs(c) else "ladder"].append(c)
+    for entry in out.values():
+        entry["ladder"].sort(key=lambda c: c.record.get("l0", np.inf))
+    return out
+
+
+def ladder_convergence(ladder, metric: Metric) -> Convergence | None:
+    """Richardson over a group's ladder for one metric (None without a finite value)."""
+    h = [c.record["l0"] / c.depth for c in ladder]
+    f = [metric.value(c) for c in ladder]
+    if not np.isfinite(f).any():
+        return None
+    return richardson(h, f)
+
+
+def _error(value: float, reference: float, absolute: bool) -> float:
+    if not (np.isfinite(value) and np.isfinite(reference)):
+        return float("nan")
+    return value - reference if absolute else (value - reference) / reference
+
+
+def trade_table(cases) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(errors, convergence): one row per case and metric (group, knob, d/l0, cost,
+    value, reference, its source, error), and one row per group and metric (the ladder's
+    spacings, Richardson estimate, error bar, observed order and fit residual)."""
+    rows, conv_rows = [], []
+    for key, entry in groups(cases).items():
+        for metric in METRICS[key[0]]:
+            conv = ladder_convergence(entry["ladder"], metric) if entry["ladder"] else None
+            if conv is not None:
+                conv_rows.append({"group": group_label(key), "metric": metric.label,
+                                  "d/l0": ", ".join(f"{1 / h:.0f}" for h in conv.spacings),
+                                  "estimate": conv.estimate, "error_bar": conv.error_bar, "order": conv.order,
+                                  "fit_rms": conv.fit_rms, "finest_change": conv.change})
+            for c in entry["ladder"] + entry["knobs"]:
+                exact = metric.exact(c)
+                ref, source = ((exact, "exact") if exact is not None else
+                               (conv.estimate, "Richardson") if conv is not None and conv.observed else
+                               (np.nan, "no observed order"))
+                value = metric.value(c)
+                knob = knobs(c)
+                rows.append({"group": group_label(key), "kind": key[0], "metric": metric.label,
+                             "case_id": c.case.case_id, "d/l0": c.depth / c.record["l0"],
+                             "knob": ", ".join(f"{KNOB_NAMES.get(k, k)} {v:g}" for k, v in knob.items()) or "ladder",
+                             "core_s": core_seconds(c), "us": c.record.get("us_per_particle_step", np.nan),
+                             "particles": c.record.get("n_particles"), "steps": c.record.get("n_steps"),
+                             "value": value, "reference": ref, "source": source,
+                             "error": _error(value, ref, metric.absolute), "absolute": metric.absolute})
+                if metric.name == "runup":
+                    su = float(runup_su_mirie(c.case.values["epsilon"]))
+                    rows.append(dict(rows[-1], metric="run-up / d (Su & Mirie)", reference=su,
+                                     source="Su & Mirie (1980)", error=_error(value, su, False)))
+    return pd.DataFrame(rows), pd.DataFrame(conv_rows)
