@@ -80,6 +80,9 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
         assert cost["us"] == pytest.approx(other["us_per_particle_step"])   # the other case's, as it ran
     assert run_study(study, root, jobs=2) == []
     assert "nothing to run" in capsys.readouterr().err
+    twin = flume_study(tmp_path, name="twin")  # the same cases under another name: copied, so free
+    assert main(["study", str(twin), "--dry-run"]) == 0
+    assert "0 of 2 cases to run, ~0.0 core-minutes" in capsys.readouterr().out
     victim = study.cases[1]
     (store.case_dir(root, "tiny", victim.case_id) / "result.nc").unlink()
     again = run_study(study, root, jobs=2)

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from . import store
-from .runner import Interrupted, run_study, select_cases, statuses
+from .runner import Interrupted, run_study, select_cases, statuses, twins
 from .study import StudyError, estimate_cost, load_studies, load_study, parse_studies
 from .tables import case_table, format_table
 
@@ -81,8 +81,9 @@ def _stored_study(root: Path, name: str, fidelity: str | None):
 def _dry_run(root, study, retry_failed, counted: set) -> float:
     """Print a study's cases with their estimated cost; returns the core-seconds left of
     those not in ``counted`` (the case ids of the suite's parts before it: a case on two
-    grids runs once), which it adds to it."""
-    todo = {c.case_id for c in select_cases(root, study, retry_failed)} - counted
+    grids runs once), which it adds to it. A case finished in another study of the
+    workspace costs nothing (the run copies it)."""
+    todo = {c.case_id for c in select_cases(root, study, retry_failed) if not twins(root, study, c)} - counted
     counted |= todo
     print(f"[{study.name}]")
     print(format_table(case_table(root, study)))

@@ -196,26 +196,32 @@ def _settle_stale(root: Path, study: Study):
         _record_interrupted(store.case_dir(root, study.name, case.case_id), "the run that held this case was killed")
 
 
+def twins(root: Path, study: Study, case) -> list:
+    """Folders of the same case finished in other studies of the workspace (with the
+    snapshots this study needs of it)."""
+    needs = case.snapshot_interval > 0.0
+    return [p.parent for p in root.glob(f"*/cases/{case.case_id}/result.nc")
+            if p.parts[-4] != study.name and (not needs or (p.parent / SNAPSHOT_FILE).is_file())]
+
+
 def _reuse(root: Path, study: Study, todo: list) -> list:
     """Copy cases finished in other studies of the workspace; returns the cases left to run."""
     left = []
     for case in todo:
-        needs = case.snapshot_interval > 0.0
-        twins = [p.parent for p in root.glob(f"*/cases/{case.case_id}/result.nc")
-                 if p.parts[-4] != study.name and (not needs or (p.parent / SNAPSHOT_FILE).is_file())]
-        if not twins:
+        found = twins(root, study, case)
+        if not found:
             left.append(case)
             continue
         folder = store.case_dir(root, study.name, case.case_id)
         folder.mkdir(parents=True, exist_ok=True)
         for name in CASE_FILES[:-1]:
-            if (twins[0] / name).is_file():
-                shutil.copy2(twins[0] / name, folder / name)
+            if (found[0] / name).is_file():
+                shutil.copy2(found[0] / name, folder / name)
         rec = store.read_json(folder / "record.json") or {}
-        rec.update(study=study.name, grid_point=case.grid_point, reused_from=str(twins[0].relative_to(root)))
+        rec.update(study=study.name, grid_point=case.grid_point, reused_from=str(found[0].relative_to(root)))
         store.write_json(folder / "record.json", rec)
         tmp = folder / ".result.nc.copy"
-        shutil.copy2(twins[0] / "result.nc", tmp)
+        shutil.copy2(found[0] / "result.nc", tmp)
         os.replace(tmp, folder / "result.nc")
     return left
 

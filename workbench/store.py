@@ -151,16 +151,34 @@ def spacing_key(l0: float) -> float:
 
 
 def measured_costs(root: Path, latest: int = 8) -> dict:
-    """us per particle-step of the ``latest`` done cases at each spacing in the workspace
-    (by end time: the code and the machine as they are now), as they ran:
-    {spacing_key(l0): {case id: us}} (``study.estimate_cost`` reads it)."""
-    done: dict = {}
+    """What the done cases of the workspace cost, as they ran (``study.estimate_cost``
+    reads it), the ``latest`` of each kind by end time (the code and machine as they are):
+
+        "us":       {spacing_key(l0): {case id: us per particle-step}}
+        "speed":    {(scene kind, epsilon): {case id: the fastest speed the time step
+                    followed, C l0 n_steps / duration, over eps sqrt(g d)}}
+        "overhead": {case id: the case's wall time over its solver time (set-up, analysis,
+                    writing)}
+    """
+    found: dict = {"us": {}, "speed": {}, "overhead": {}}
     for path in root.glob("*/cases/*/record.json"):
         rec = read_json(path)
-        if rec and rec.get("status") == "done" and rec.get("us_per_particle_step"):
-            done.setdefault(spacing_key(rec["l0"]), []).append((rec.get("end", ""), rec["case_id"],
-                                                                rec["us_per_particle_step"]))
-    return {key: {cid: us for _, cid, us in sorted(runs)[-latest:]} for key, runs in done.items()}
+        if not (rec and rec.get("status") == "done" and rec.get("us_per_particle_step")):
+            continue
+        key = (rec.get("end", ""), rec["case_id"])
+        found["us"].setdefault(spacing_key(rec["l0"]), []).append(key + (rec["us_per_particle_step"],))
+        if rec.get("solver_seconds"):
+            found["overhead"].setdefault(None, []).append(key + (rec["wall_seconds"] / rec["solver_seconds"],))
+        point = read_json(path.parent / "statepoint.json") or {}
+        if point.get("duration") and point.get("epsilon"):
+            courant = point.get("courant", solver.Numerics().courant)
+            speed = courant * rec["l0"] * rec["n_steps"] / point["duration"]
+            wave = point["epsilon"] * np.sqrt(point.get("gravity", 9.81) * point["depth"])
+            found["speed"].setdefault((point["kind"], round(point["epsilon"], 9)), []).append(key + (speed / wave,))
+    out = {name: {k: {cid: v for _, cid, v in sorted(runs)[-latest:]} for k, runs in table.items()}
+           for name, table in found.items()}
+    out["overhead"] = out["overhead"].get(None, {})
+    return out
 
 
 def case_status(root: Path, study: str, cid: str, snapshots: bool = False) -> str:

@@ -59,15 +59,19 @@ NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
-# (particles per depth d/l0, us per particle-step) of a whole step on one thread
-# (benchmarks/speed.py, curtain scene, idle 2-core development machine,
-# benchmarks/results/speed.txt): 7.1, 8.1, 9.2 PCG iterations per step; the step's cost per
-# particle still grows with the particles' working set; interpolated log-log in between
-STEP_COST_US = ((10.0, 3.34), (20.0, 5.15), (40.0, 6.07))
-# time-averaged fastest particle of a run over eps sqrt(g d): 0.96-1.2 over the 17 paper runs
-# (wall eps 0.3-0.75, curtain eps 0.3 and 0.6), below the sqrt(g l0) floor of the time step
-# for smaller eps
-WAVE_SPEED_PER_EPSILON = 1.1
+# (particles per depth d/l0, us per particle-step) of whole runs on one thread, the
+# paper's curtain cases (records of benchmarks/results/paper_runs and the trade study,
+# idle 2-core development machine: 3.7-3.8 us at d/10, 6.0-6.1 at d/20; d/40 the
+# benchmark's 20-step figure, 6.07, times the same whole-run excess, 1.18); interpolated
+# log-log in between. A workspace's own done cases at a spacing replace it.
+STEP_COST_US = ((10.0, 3.7), (20.0, 6.05), (40.0, 7.2))
+# the time-step speed of a run (C l0 steps / duration) over eps sqrt(g d), by scene kind,
+# the medians of the paper runs' records: curtain 1.1-1.45 (eps 0.6 and 0.3), wall 0.95-1.0
+# above eps 0.3; a workspace's own done cases of the kind and eps replace it
+WAVE_SPEED_PER_EPSILON = {"curtain": 1.3, "wall": 1.0, "flume": 1.1}
+# a case's wall time over its solver time (set-up, analysis, writing): 1.01-1.10 in the
+# paper runs' records
+OVERHEAD = 1.05
 
 
 class StudyError(ValueError):
@@ -430,17 +434,26 @@ def step_cost_us(layers: float, measured: list | tuple = ()) -> float:
 
 def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     """Particles, steps and core-seconds a case will take: the particles counted as the
-    scene builds them; the steps from the time-step limit dt = C l0 / V (Eq. 18) with V
-    the larger of ``WAVE_SPEED_PER_EPSILON`` eps sqrt(g d) and the floor sqrt(g l0); the
-    cost of a particle-step from the other done cases at the same spacing (``measured``:
-    ``spacing_key(l0)`` -> {case id: us per particle-step as it ran}) or else the
-    benchmark's (``STEP_COST_US``)."""
+    scene builds them; the steps from the time-step limit dt = C l0 / V (Eq. 18) with V the
+    larger of k eps sqrt(g d) and the floor sqrt(g l0), k measured on the workspace's done
+    cases of this kind and eps (else ``WAVE_SPEED_PER_EPSILON``); the cost of a
+    particle-step from its done cases at this spacing (else ``STEP_COST_US``); and their
+    wall time over solver time (else ``OVERHEAD``). ``measured``: ``store.measured_costs``;
+    the case itself is left out of it."""
     scene = case.scene()
     d, l0 = scene.depth, scene.spacing
     n = build_particles(scene, flow=False).size
-    g = scene.numerics.gravity
-    speed = max(WAVE_SPEED_PER_EPSILON * case.values["epsilon"] * np.sqrt(g * d), np.sqrt(g * l0))
+    g, eps = scene.numerics.gravity, case.values["epsilon"]
+    measured = measured or {}
+
+    def others(table: dict) -> list:
+        return [v for cid, v in table.items() if cid != case.case_id]
+
+    ratios = others(measured.get("speed", {}).get((case.kind, round(eps, 9)), {}))
+    k = float(np.median(ratios)) if ratios else WAVE_SPEED_PER_EPSILON[case.kind]
+    speed = max(k * eps * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(np.ceil(case.duration / (scene.numerics.courant * l0 / speed)))
-    others = [us for cid, us in (measured or {}).get(spacing_key(l0), {}).items() if cid != case.case_id]
-    us = step_cost_us(d / l0, others)
-    return {"particles": n, "steps": steps, "us": us, "core_seconds": n * steps * us * 1e-6}
+    us = step_cost_us(d / l0, others(measured.get("us", {}).get(spacing_key(l0), {})))
+    overhead = others(measured.get("overhead", {}))
+    overhead = float(np.median(overhead)) if overhead else OVERHEAD
+    return {"particles": n, "steps": steps, "us": us, "core_seconds": n * steps * us * 1e-6 * overhead}
