@@ -4,6 +4,7 @@ run at CI size, drawn as error against cost with the exact solitary wave as refe
 import numpy as np
 import pandas as pd
 import pytest
+import xarray as xr
 
 from workbench.cli import main
 from workbench.convergence import richardson
@@ -48,12 +49,12 @@ def test_two_spacings_give_the_cautious_error_bar_and_one_gives_none():
 
 
 SCENE = """scene = "flume"
-duration = 1.0
+duration = 0.8
 [part.{part}.scene]
 depth = 0.2
-length = 2.4
+length = 2.0
 crest_x = 0.5
-gauges = [0.7, 1.5]
+gauges = [0.7, 1.3]
 epsilon = 0.3
 """
 TRADE_SUITE = ("[suite]\nname = \"mini_trade\"\n"
@@ -87,3 +88,39 @@ def test_a_suite_ends_in_a_trade_report_of_error_against_cost(tmp_path, monkeypa
     (folder / "trade.png").unlink()
     assert main(["report", "mini_trade.toml"]) == 0
     assert (folder / "trade.png").is_file()
+
+
+CONVERGE_STUDY = """
+[study]
+name = "conv"
+""" + SCENE.replace("[part.{part}.scene]", "[scene]") + "l0 = 0.025\n"
+
+
+def test_converge_refines_until_the_error_bar_is_within_the_tolerance(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "conv.toml").write_text(CONVERGE_STUDY)
+    assert main(["converge", "conv.toml", "--metric", "pier", "--tolerance", "0.1"]) == 2
+    assert "--metric pier: not a metric of a flume study; choose from celerity, crest" in capsys.readouterr().err
+    # a loose tolerance: two rungs (d/8, the study's own, and d/11) settle it
+    assert main(["converge", "conv.toml", "--metric", "celerity", "--tolerance", "0.5", "--jobs", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "celerity" in out and "converged at d/11" in out
+    ds = xr.open_dataset(tmp_path / "workspace" / "conv" / "convergence.nc")
+    assert float(ds.celerity_finest_layers) == 11
+    # the estimate's error bar covers the exact solitary wave's celerity
+    assert abs(float(ds.celerity_estimate) - exact_froude(0.3)) <= float(ds.celerity_error_bar)
+    summary = xr.open_dataset(tmp_path / "workspace" / "conv" / "summary.nc")
+    assert float(summary.celerity_estimate) == float(ds.celerity_estimate)  # beside the metric
+    ran = sorted(tmp_path.glob("workspace/conv-convergence/cases/*/result.nc"))
+    assert len(ran) == 2
+    # a tolerance no ladder this short meets: one more rung (d/15), only that one run, then it says so
+    stamps = [p.stat().st_mtime for p in ran]
+    assert main(["converge", "conv.toml", "--metric", "celerity", "--tolerance", "1e-6", "--finest", "16"]) == 1
+    assert "NOT converged at d/15" in capsys.readouterr().out
+    assert len(list(tmp_path.glob("workspace/conv-convergence/cases/*/result.nc"))) == 3
+    assert [p.stat().st_mtime for p in ran] == stamps
+    assert main(["status", "conv-convergence"]) == 0  # the ladder is a study of the workspace like any other
+    assert capsys.readouterr().out.count("done") == 3
+    assert main(["report", "conv.toml"]) == 0
+    md = (tmp_path / "reports" / "conv" / "summary.md").read_text()
+    assert "## Convergence (`workbench converge`, tolerance 1e-06)" in md and "| 15 |" in md

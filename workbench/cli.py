@@ -6,6 +6,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from . import store
 from .runner import Interrupted, run_study, select_cases, statuses, twins
 from .study import StudyError, estimate_cost, load_studies, load_study, parse_studies
@@ -22,6 +24,7 @@ EPILOG = """examples:
   workbench list                                  the studies in the workspace
   workbench show 3f2a9c1b                         one case's record and metrics (unique id prefix)
   workbench report curtain_sweep                  redraw a study's figures from stored results
+  workbench converge curtain_sweep --metric Kt --tolerance 0.02   refine until Kt is known to +-0.02
 """
 FIDELITIES = ["draft", "paper", "fine"]
 
@@ -59,6 +62,20 @@ def _parser() -> argparse.ArgumentParser:
                         description="Print one case's record and metrics; the id may be a unique prefix; "
                                     "example: workbench show 3f2a9c1b, or workbench show curtain_sweep 3f2a")
     sh.add_argument("ids", nargs="+", metavar="[STUDY] CASE_ID")
+    c = sub.add_parser("converge", parents=[ws], help="refine a study's spacing until chosen metrics converge",
+                       description="Rerun a study's cases at finer spacings (each rung >= 1.3 times finer, curtain "
+                                   "tips kept on the lattice) until every chosen metric's Richardson error bar is "
+                                   "within the tolerance or --finest is reached; stores the estimate and its "
+                                   "error bar (convergence.nc, summary.nc). Example: workbench converge "
+                                   "curtain_sweep --fidelity paper --metric Kt --metric force --tolerance 0.02")
+    c.add_argument("name", help="study name in studies/ or path to a .toml file (one study, not a suite)")
+    c.add_argument("--fidelity", choices=FIDELITIES, help="the first rung's spacing (default: the study file's)")
+    c.add_argument("--metric", action="append", required=True, metavar="NAME",
+                   help="curtain: Kt, Kr, force; wall: runup, force; flume: celerity, crest (repeatable)")
+    c.add_argument("--tolerance", type=float, required=True,
+                   help="largest error bar accepted, in the paper's units (Kt; F/(rho g d^2); R/d; c/sqrt(g d))")
+    c.add_argument("--finest", type=int, default=40, metavar="N", help="finest spacing d/N to run (default 40)")
+    c.add_argument("--jobs", type=int, help="cases run at once, >= 1 (default: all cores)")
     r = sub.add_parser("report", parents=[ws], help="draw a study's figures and summary from stored results",
                        description="Redraw studies' reports (figures, summary.md/csv, animation) from the stored "
                                    "results; no case is run. Example: workbench report wall_reflection "
@@ -164,6 +181,30 @@ def _run_one(args, root, study) -> int:
     return 1 if failed else 0
 
 
+def _converge(args, root) -> int:
+    from .converge import converge, metric_by_name
+    study = load_study(args.name, args.fidelity)
+    ds = converge(root, study, args.metric, args.tolerance, args.finest, jobs=args.jobs)
+    metrics = [metric_by_name(study.kind, n) for n in args.metric]
+    dims = list(study.grid)
+    unconverged = 0
+    for case in study.cases:
+        at = {k: case.grid_point[k] for k in dims}
+        cells = []
+        for m in metrics:
+            estimate, bar = (float(ds[f"{m.name}_{s}"].sel(at)) for s in ("estimate", "error_bar"))
+            order, layers = (float(ds[f"{m.name}_{s}"].sel(at)) for s in ("order", "finest_layers"))
+            ok = bar <= args.tolerance
+            unconverged += not ok
+            how = f"order {order:.2f}" if np.isfinite(order) else "no observed order"
+            cells.append(f"{m.name} {estimate:.4g} +- {bar:.2g} ({'converged' if ok else 'NOT converged'} at "
+                         f"d/{layers:.0f}, {how})")
+        label = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in at.items())
+        print(f"{case.case_id} {label}: " + "; ".join(cells))
+    print(f"convergence: {root / study.name / 'convergence.nc'} (tolerance {args.tolerance:g})")
+    return 1 if unconverged else 0
+
+
 def _show(root, ids) -> int:
     if len(ids) > 2:
         print("workbench: show takes CASE_ID or STUDY CASE_ID", file=sys.stderr)
@@ -226,6 +267,8 @@ def main(argv=None) -> int:
             return _list(root)
         if args.verb == "show":
             return _show(root, args.ids)
+        if args.verb == "converge":
+            return _converge(args, root)
         if args.verb == "report":
             for name in args.names:
                 studies = _stored_studies(root, name, args.fidelity)

@@ -381,6 +381,10 @@ def write_summary(root: Path, study: Study) -> Path | None:
         if same and k not in study.grid and isinstance(v, (int, float, str)) and not isinstance(v, bool):
             coords[k] = ((), v, coord_attrs(k))
     summary = xr.Dataset({k: (dims, v, attrs[k]) for k, v in data.items()}, coords=coords)
+    converged = store.open_result(root / study.name / store.CONVERGENCE_FILE)  # workbench converge's estimates
+    if converged is not None and set(converged.dims) == set(dims):
+        aligned = converged.reindex({d: summary[d].values for d in dims})
+        summary = summary.assign({k: aligned[k] for k in aligned.data_vars})
     summary.attrs = {"Conventions": "CF-1.10", "title": f"summary of study {study.name}",
                      "source": f"sph-workbench {solver.__version__}", "history": f"{store.now()}: rebuilt",
                      "study_file": str(study.path), "study_file_content": study.text}

@@ -4,6 +4,8 @@
                                         record.json       how it ran (Sacred-like)
                                         result.nc         what it gave (CF-1.10): records on t (s)
     <workspace>/<study>/summary.nc                         metrics on the grid
+    <workspace>/<study>/convergence.nc                     workbench converge's Richardson
+                                                          estimates (summary.nc carries them)
     <workspace>/<study>/.lock                              held while a run is on
 
     <workspace>/<study>/cases/<case_id>/snapshots.nc     particle fields, only for the
@@ -35,6 +37,7 @@ import xarray as xr
 
 import solver
 
+CONVERGENCE_FILE = "convergence.nc"  # <study>/convergence.nc: workbench converge's estimates
 DEPENDENCIES = ("numpy", "scipy", "numba", "xarray", "netCDF4", "pandas", "matplotlib", "joblib")
 METRIC_ATTRS = {
     "Kt": ("1", "transmission coefficient H_t/H_i (paper Eq. 20)"),

@@ -96,6 +96,19 @@ class Case:
     def duration(self) -> float:
         return float(self.values["duration"])
 
+    def lattice_note(self) -> str:
+        """'' or, for a curtain whose tip the particle lattice moves (the tip sits on a
+        row boundary: d (1 - d_immer/d) must be a whole number of l0), what is modelled."""
+        if self.kind != "curtain":
+            return ""
+        scene = self.scene()
+        modelled = 1.0 - scene.curtain_tip / scene.depth
+        asked = self.values["immersion"]
+        if abs(modelled - asked) < 1e-9:
+            return ""
+        return (f"d_immer/d {asked:g} modelled as {modelled:.3g} at l0 = d/{scene.depth / scene.spacing:.3g} "
+                f"(the tip on the particle lattice)")
+
 
 @dataclass
 class Study:

@@ -1,7 +1,7 @@
 """The speed-accuracy trade, read from stored cases: each metric's error against the best
 reference there is, beside what the case cost.
 
-Cases are grouped by their scene (kind, depth, eps, d_immer/d). In a group, the cases
+Cases are grouped by their scene (kind, depth, eps, d_immer/d as modelled). In a group, the cases
 whose numerics are all default form its ladder of spacings; the others (a Courant number,
 a smoothing length, a PPE tolerance) are its knobs. Each metric's reference is exact theory
 where there is one (a solitary wave's celerity, and its crest, which must not fall over a
@@ -68,13 +68,17 @@ METRICS = {
 
 
 def scene_key(case) -> tuple:
+    """(kind, depth, eps, d_immer/d as modelled): a rung whose lattice moves the curtain's
+    tip (``Case.lattice_note``) models another curtain, so it joins that one's group."""
     v = case.case.values
-    return case.case.kind, round(float(v["depth"]), 9), round(float(v["epsilon"]), 9), v.get("immersion")
+    immersion = case.settings.get("immersion_effective", v.get("immersion"))
+    return (case.case.kind, round(float(v["depth"]), 9), round(float(v["epsilon"]), 9),
+            None if immersion is None else round(float(immersion), 9))
 
 
 def group_label(key: tuple) -> str:
     kind, depth, eps, imm = key
-    return f"{kind} eps {eps:g}" + (f" d_immer/d {imm:g}" if imm is not None else "") + f" (d = {depth:g} m)"
+    return f"{kind} eps {eps:g}" + (f" d_immer/d {imm:.3g}" if imm is not None else "") + f" (d = {depth:g} m)"
 
 
 def knobs(case) -> dict:

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .. import store
 from ..references import PAPER_EPSILON, PAPER_KT, exact_froude, runup_su_mirie, wiegel_kt
 from ..tables import case_table
 from .stored import StoredCase
@@ -54,6 +55,7 @@ def write_summary(root, study, cases: list[StoredCase], folder: Path) -> list[Pa
             diff = (got - ref) / ref if np.isfinite(got) and ref else np.nan
             lines.append(_md_row([f"{c.case.case_id} ({c.label()})", name, _fmt(got), _fmt(ref),
                                   "-" if not np.isfinite(diff) else f"{100 * diff:+.1f}%", source]))
+    lines += _convergence_lines(root, study)
     missing = [c for c in cases if c.result is None]
     lines += ["", "## Cases without a result", ""]
     lines += [f"- `{c.case.case_id}` {c.label()}: {c.status}"
@@ -63,6 +65,32 @@ def write_summary(root, study, cases: list[StoredCase], folder: Path) -> list[Pa
     md = folder / "summary.md"
     md.write_text("\n".join(lines) + "\n")
     return [csv, md]
+
+
+def _convergence_lines(root, study) -> list[str]:
+    """The section of ``workbench converge``'s estimates, where it has been run."""
+    ds = store.open_result(root / study.name / store.CONVERGENCE_FILE)
+    if ds is None:
+        return []
+    tolerance = float(ds.attrs["tolerance"])
+    lines = ["", f"## Convergence (`workbench converge`, tolerance {tolerance:g})", "",
+             _md_row(["case", "metric", "finest value", "at d/l0", "estimate", "error bar", "observed order",
+                      "verdict"]), _md_row(["---"] * 8)]
+    dims = list(study.grid)
+    for case in study.cases:
+        at = {k: case.grid_point[k] for k in dims}
+        if any(v not in ds[k].values for k, v in at.items()):
+            continue
+        for name in ds.attrs["metrics"].split(", "):
+            get = {s: float(ds[f"{name}_{s}"].sel(at)) for s in ("finest", "finest_layers", "estimate",
+                                                                   "error_bar", "order")}
+            if not np.isfinite(get["finest"]):
+                continue
+            lines.append(_md_row([case.case_id, name, _fmt(get["finest"]), f"{get['finest_layers']:.0f}",
+                                  _fmt(get["estimate"]), _fmt(get["error_bar"]),
+                                  "none" if not np.isfinite(get["order"]) else f"{get['order']:.2f}",
+                                  "converged" if get["error_bar"] <= tolerance else "not converged"]))
+    return lines
 
 
 def _md_row(cells) -> str:
