@@ -23,8 +23,6 @@ def test_richardson_recovers_the_limit_and_order_of_a_power_law(p):
     true_error = abs(conv.values[0] - f0)
     # Roache's GCI (Fs = 1.25) bounds the finest value's error, without overstating it 3-fold
     assert true_error <= conv.error_bar <= 3.0 * true_error
-    assert conv.verdict(0.05).startswith("converged")
-    assert conv.verdict(true_error / 10).startswith("not converged")
 
 
 def test_a_ladder_that_oscillates_or_diverges_shows_no_order():
@@ -35,7 +33,7 @@ def test_a_ladder_that_oscillates_or_diverges_shows_no_order():
         assert conv.estimate == conv.values[0]  # the finest value, not an extrapolation
         r = conv.spacings[1] / conv.spacings[0]
         assert conv.error_bar == pytest.approx(3.0 * conv.change / (r - 1.0))  # Fs = 3, p = 1
-    assert wobble.verdict(0.001).startswith("not converged: 0.51 +- 0.18 (no observed order")
+    assert wobble.error_bar == pytest.approx(0.18)  # 3 x 0.02 / (4/3 - 1): the wobble's own size, and more
 
 
 def test_two_spacings_give_the_cautious_error_bar_and_one_gives_none():
@@ -43,7 +41,7 @@ def test_two_spacings_give_the_cautious_error_bar_and_one_gives_none():
     assert not two.observed and two.estimate == 0.80
     assert two.error_bar == pytest.approx(3.0 * 0.05 / (2.0 - 1.0))
     one = richardson([0.05], [0.8])
-    assert np.isnan(one.error_bar) and one.verdict(0.02) == "one spacing: no verdict"
+    assert np.isnan(one.error_bar) and np.isnan(one.change) and one.estimate == 0.8
     with pytest.raises(ValueError, match="spacings must differ"):
         richardson([0.05, 0.05], [0.8, 0.81])
 

@@ -182,27 +182,17 @@ def _run_one(args, root, study) -> int:
 
 
 def _converge(args, root) -> int:
-    from .converge import converge, metric_by_name
+    from .converge import converge
+    from .convergence import stored_rows
     study = load_study(args.name, args.fidelity)
-    ds = converge(root, study, args.metric, args.tolerance, args.finest, jobs=args.jobs)
-    metrics = [metric_by_name(study.kind, n) for n in args.metric]
-    dims = list(study.grid)
-    unconverged = 0
-    for case in study.cases:
-        at = {k: case.grid_point[k] for k in dims}
-        cells = []
-        for m in metrics:
-            estimate, bar = (float(ds[f"{m.name}_{s}"].sel(at)) for s in ("estimate", "error_bar"))
-            order, layers = (float(ds[f"{m.name}_{s}"].sel(at)) for s in ("order", "finest_layers"))
-            ok = bar <= args.tolerance
-            unconverged += not ok
-            how = f"order {order:.2f}" if np.isfinite(order) else "no observed order"
-            cells.append(f"{m.name} {estimate:.4g} +- {bar:.2g} ({'converged' if ok else 'NOT converged'} at "
-                         f"d/{layers:.0f}, {how})")
-        label = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in at.items())
-        print(f"{case.case_id} {label}: " + "; ".join(cells))
-    print(f"convergence: {root / study.name / 'convergence.nc'} (tolerance {args.tolerance:g})")
-    return 1 if unconverged else 0
+    rows = stored_rows(converge(root, study, args.metric, args.tolerance, args.finest, jobs=args.jobs), study)
+    for r in rows:
+        how = f"order {r['order']:.2f}" if np.isfinite(r["order"]) else "no observed order"
+        print(f"{r['case'].case_id} {r['case'].grid_point}: {r['metric']} {r['estimate']:.4g} +- "
+              f"{r['error_bar']:.2g} ({'converged' if r['converged'] else 'NOT converged'} at "
+              f"d/{r['finest_layers']:.0f}, {how})")
+    print(f"convergence: {root / study.name / store.CONVERGENCE_FILE} (tolerance {args.tolerance:g})")
+    return 0 if rows and all(r["converged"] for r in rows) else 1
 
 
 def _show(root, ids) -> int:

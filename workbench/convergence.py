@@ -43,14 +43,6 @@ class Convergence:
         """The finest step's change |f_1 - f_2| (nan for one spacing)."""
         return abs(self.values[0] - self.values[1]) if len(self.values) > 1 else float("nan")
 
-    def verdict(self, tolerance: float) -> str:
-        """'converged' when the estimate's error bar is within ``tolerance`` (metric units)."""
-        if len(self.values) < 2:
-            return "one spacing: no verdict"
-        state = "converged" if self.error_bar <= tolerance else "not converged"
-        how = f"order {self.order:.2f}" if self.observed else "no observed order"
-        return f"{state}: {self.estimate:.4g} +- {self.error_bar:.2g} ({how}, tolerance {tolerance:g})"
-
 
 def richardson(spacings, values) -> Convergence:
     """Fit f = f0 + C h^p to a ladder (any order of the points; nan values dropped)."""
@@ -87,3 +79,23 @@ def _fit(h: np.ndarray, f: np.ndarray) -> tuple[float, float, float]:
         if rms < best[0] - 1e-15 * max(1.0, abs(f).max()):
             best = (rms, float(p), float(coef[0]))
     return best[1], best[2], best[0]
+
+
+def stored_rows(ds, study) -> list[dict]:
+    """The rows of ``workbench converge``'s stored dataset (``<study>/convergence.nc``),
+    a case and metric each: finest value and its d/l0, estimate, error bar, observed order
+    and whether the error bar is within the stored tolerance. Grid points the dataset does
+    not hold (a grid changed since) are left out."""
+    tolerance = float(ds.attrs["tolerance"])
+    dims = list(study.grid)
+    out = []
+    for case in study.cases:
+        at = {k: case.grid_point[k] for k in dims}
+        if any(v not in ds[k].values for k, v in at.items()):
+            continue
+        for name in ds.attrs["metrics"].split(", "):
+            row = {s: float(ds[f"{name}_{s}"].sel(at)) for s in ("finest", "finest_layers", "estimate", "error_bar",
+                                                                  "order")}
+            if np.isfinite(row["finest"]):
+                out.append(dict(row, case=case, metric=name, converged=bool(row["error_bar"] <= tolerance)))
+    return out

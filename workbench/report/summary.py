@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 
 from .. import store
+from ..convergence import stored_rows
 from ..references import PAPER_EPSILON, PAPER_KT, exact_froude, runup_su_mirie, wiegel_kt
 from ..tables import case_table
 from .stored import StoredCase
@@ -72,24 +73,14 @@ def _convergence_lines(root, study) -> list[str]:
     ds = store.open_result(root / study.name / store.CONVERGENCE_FILE)
     if ds is None:
         return []
-    tolerance = float(ds.attrs["tolerance"])
-    lines = ["", f"## Convergence (`workbench converge`, tolerance {tolerance:g})", "",
+    lines = ["", f"## Convergence (`workbench converge`, tolerance {float(ds.attrs['tolerance']):g})", "",
              _md_row(["case", "metric", "finest value", "at d/l0", "estimate", "error bar", "observed order",
                       "verdict"]), _md_row(["---"] * 8)]
-    dims = list(study.grid)
-    for case in study.cases:
-        at = {k: case.grid_point[k] for k in dims}
-        if any(v not in ds[k].values for k, v in at.items()):
-            continue
-        for name in ds.attrs["metrics"].split(", "):
-            get = {s: float(ds[f"{name}_{s}"].sel(at)) for s in ("finest", "finest_layers", "estimate",
-                                                                   "error_bar", "order")}
-            if not np.isfinite(get["finest"]):
-                continue
-            lines.append(_md_row([case.case_id, name, _fmt(get["finest"]), f"{get['finest_layers']:.0f}",
-                                  _fmt(get["estimate"]), _fmt(get["error_bar"]),
-                                  "none" if not np.isfinite(get["order"]) else f"{get['order']:.2f}",
-                                  "converged" if get["error_bar"] <= tolerance else "not converged"]))
+    for r in stored_rows(ds, study):
+        lines.append(_md_row([r["case"].case_id, r["metric"], _fmt(r["finest"]), f"{r['finest_layers']:.0f}",
+                              _fmt(r["estimate"]), _fmt(r["error_bar"]),
+                              "none" if not np.isfinite(r["order"]) else f"{r['order']:.2f}",
+                              "converged" if r["converged"] else "not converged"]))
     return lines
 
 
