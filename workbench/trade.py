@@ -6,7 +6,9 @@ whose numerics are all default form its ladder of spacings; the others (a Couran
 a smoothing length, a PPE tolerance) are its knobs. Each metric's reference is exact theory
 where there is one (a solitary wave's celerity, and its crest, which must not fall over a
 flat bed) and otherwise the Richardson estimate of the group's ladder
-(``convergence.richardson``); the wall's run-up is set against Su & Mirie (1980) too.
+(``convergence.richardson``), or, where the ladder shows no order of convergence, its
+finest rung (the error is then a change, a lower bound); the wall's run-up is set against
+Su & Mirie (1980) too.
 Errors are absolute for the coefficients Kt and Kr and the crest ratio, relative for the
 rest. Reads files only (no solver call).
 """
@@ -140,7 +142,8 @@ def trade_table(cases) -> tuple[pd.DataFrame, pd.DataFrame]:
                 exact = metric.exact(c)
                 ref, source = ((exact, "exact") if exact is not None else
                                (conv.estimate, "Richardson") if conv is not None and conv.observed else
-                               (np.nan, "no observed order"))
+                               (conv.values[0], "finest rung") if conv is not None and len(conv.values) > 1 else
+                               (np.nan, "one spacing"))
                 value = metric.value(c)
                 knob = knobs(c)
                 rows.append({"group": group_label(key), "kind": key[0], "metric": metric.label,

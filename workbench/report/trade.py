@@ -15,6 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from solver.scene import FIDELITY_DEPTH_FRACTION
 
@@ -52,13 +53,16 @@ def fig_trade(errors):
         for (group, colour) in zip(groups, palette):
             for metric, ls in zip(names, LINESTYLES):
                 sel = rows[(rows.group == group) & (rows.metric == metric)]
-                ladder = sel[sel.knob == "ladder"].sort_values("core_s")
+                ladder = sel[(sel.knob == "ladder") & (sel.error != 0.0)].sort_values("core_s")
                 x, y = ladder.core_s / 60.0, np.maximum(ladder.error.abs(), FLOOR)
-                ax.plot(x, y, color=colour, ls=ls, lw=1.0, label=f"{metric}, {_short(group)}",
+                bound = bool(len(ladder)) and ladder.source.iloc[0] == "finest rung"
+                ax.plot(x, y, color=colour, ls=ls, lw=0.7 if bound else 1.2, alpha=0.6 if bound else 1.0,
+                        label=f"{metric}, {_short(group)}" + (" (vs finest)" if bound else ""),
                         gid=f"{metric} {group}")
                 for xi, yi, layers in zip(x, y, ladder["d/l0"]):
                     preset = preset_of(layers)
-                    ax.plot(xi, yi, PRESET_MARKERS.get(preset, "."), color=colour, ms=5 if preset else 3)
+                    ax.plot(xi, yi, PRESET_MARKERS.get(preset, "."), color=colour, ms=5 if preset else 3,
+                            mfc="none" if bound else colour)
                 knobs = sel[sel.knob != "ladder"]
                 for _, k in knobs.iterrows():
                     ax.plot(k.core_s / 60.0, max(abs(k.error), FLOOR), "x", color=colour, ms=5)
@@ -67,17 +71,19 @@ def fig_trade(errors):
         relative = not (kind == "curtain" and metrics == ("Kt", "Kr"))
         ax.set(xscale="log", yscale="log", title=title, xlabel="cost of the case (core-minutes)",
                ylabel="|relative error|" if relative else "|error|  (Kt, Kr units)")
+        ax.xaxis.set_minor_formatter(NullFormatter())
         if not groups:
             ax.text(0.5, 0.5, "no finished ladder", transform=ax.transAxes, ha="center", color="grey")
         else:
-            ax.legend(loc="lower left", fontsize=6, ncol=1)
+            ax.legend(loc="best", fontsize=6, ncol=1)
     for preset, marker in PRESET_MARKERS.items():
         axes.flat[0].plot([], [], marker, color="grey", ls="none",
                           label=f"{preset}: l0 = d/{1 / FIDELITY_DEPTH_FRACTION[preset]:.0f}")
-    axes.flat[0].plot([], [], "x", color="grey", ls="none", label="a knob at d/20")
+    axes.flat[0].plot([], [], "x", color="grey", ls="none", label="a knob (C, h/l0, tol, ...) at one spacing")
     axes.flat[0].legend(loc="lower left", fontsize=6)
-    fig.suptitle("Speed-accuracy trade: each metric's error against the cost of its case (references: exact "
-                 "theory for the flume, the ladder's Richardson estimate elsewhere)", fontsize=9)
+    fig.suptitle("Speed-accuracy trade: each metric's error against the cost of its case. References: exact theory "
+                 "(flume), else the ladder's Richardson estimate;\n'vs finest' (thin, open markers): no order observed, "
+                 "the change from the finest rung, a lower bound of the error", fontsize=9)
     fig.tight_layout()
     return fig
 
