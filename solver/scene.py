@@ -13,7 +13,11 @@ from dataclasses import dataclass, field
 
 from .waves import MAX_EPSILON, tail_distance
 
-FIDELITY_DEPTH_FRACTION = {"draft": 1.0 / 10.0, "paper": 1.0 / 20.0, "fine": 1.0 / 40.0}
+# draft is d/12, not d/10: the coarsest spacing that puts a curtain's tip on the particle
+# lattice at every immersion of the paper (0.25, 0.5, 0.75 need d (1 - d_immer/d) a whole
+# number of l0); d/10 modelled 0.25 as 0.2 and 0.75 as 0.8, and Kt at 0.75 (eps 0.3) came
+# out 0.370 for another curtain where d/12 gives 0.448 for the one asked (README, fidelity)
+FIDELITY_DEPTH_FRACTION = {"draft": 1.0 / 12.0, "paper": 1.0 / 20.0, "fine": 1.0 / 40.0}
 MIN_PARTICLES_PER_DEPTH = 8
 MIN_GAP_PARTICLES = 2  # particles across the gap under a curtain's tip, at the least
 FLUME_RUN_OUT = 25.0  # depths of flat flume beyond the wave's tail when no structure is given
@@ -213,7 +217,7 @@ class Scene:
     """A solitary wave (or still water, ``wave=None``) in a flume of still-water depth ``depth`` (m), optionally against a
     structure. ``length=None`` sizes the flume from the wave and the structure: it holds
     the wave's tails down to 1e-5 d and, for a curtain, room on the lee side for the
-    transmitted wave. ``l0`` overrides the fidelity presets draft (d/10), paper (d/20) and
+    transmitted wave. ``l0`` overrides the fidelity presets draft (d/12), paper (d/20) and
     fine (d/40). Gauge positions (m) record the free-surface elevation."""
 
     depth: float

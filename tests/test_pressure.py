@@ -153,7 +153,7 @@ def test_curtain_walls_hold_back_only_the_water_they_bound(disordered):
     it feels ~rho0 U/dt) but not the flow passing under the tip (below it, and at the
     corner, grad P stays hydrostatic). Taking each face particle's own x axis from every
     side pushed the water under the tip back by a share of rho0 U/dt each step, a drag
-    that grew as the step shrank (Kt 0.63 -> 0.44 from Courant 0.2 to 0.025, draft)."""
+    that grew as the step shrank (Kt 0.63 -> 0.44 from Courant 0.2 to 0.025, d/10)."""
     s = disordered
     p, num = s["p"], s["scene"].numerics
     dt, speed, g = 1e-3, 0.3, num.gravity

@@ -41,10 +41,19 @@ def test_wave_and_curtain_ranges():
 
 
 def test_fidelity_presets_and_override():
-    assert scene(fidelity="draft").spacing == pytest.approx(0.02)
+    assert scene(fidelity="draft").spacing == pytest.approx(0.2 / 12)
     assert scene(fidelity="paper").spacing == pytest.approx(0.01)
     assert scene(fidelity="fine").spacing == pytest.approx(0.005)
     assert scene(l0=0.0125).spacing == pytest.approx(0.0125)
+
+
+@pytest.mark.parametrize("fidelity", ["draft", "paper", "fine"])
+def test_every_preset_models_the_papers_curtains_as_asked(fidelity):
+    """The tip sits on the particle lattice at each of the paper's immersions, so the gap
+    under it is d - d_immer exactly (at d/10 the tips of 0.25 and 0.75 moved by l0/2)."""
+    for immersion in (0.25, 0.5, 0.75):
+        s = scene(fidelity=fidelity, structure=solver.Curtain(x=4.0, immersion=immersion), length=10.0)
+        assert s.curtain_tip == pytest.approx(0.2 * (1.0 - immersion), abs=1e-12)
 
 
 def test_crest_follows_the_papers_rule():

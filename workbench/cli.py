@@ -41,7 +41,7 @@ def _parser() -> argparse.ArgumentParser:
                                    "its report; example: workbench study curtain_sweep --jobs 2")
     s.add_argument("name", help="study name in studies/ (e.g. curtain_sweep) or path to a .toml file")
     s.add_argument("--fidelity", choices=FIDELITIES,
-                   help="particle spacing preset d/10, d/20, d/40 (overrides the study file)")
+                   help="particle spacing preset d/12, d/20, d/40 (overrides the study file)")
     s.add_argument("--jobs", type=int, help="cases run at once, >= 1 (default: all cores)")
     s.add_argument("--scheduler", help="Dask scheduler address: run the cases on that cluster")
     s.add_argument("--part", action="append", metavar="NAME",
@@ -173,7 +173,7 @@ def _run_one(args, root, study) -> int:
     if not args.no_report:
         _report(root, study, args.out)
     if study.fidelity == "draft" and not any("l0" in c.values for c in study.cases):  # an l0 overrides fidelity
-        print(f"(draft fidelity, l0 = d/10; for the paper's l0 = d/20: workbench study {args.name} --fidelity paper)")
+        print(f"(draft fidelity, l0 = d/12; for the paper's l0 = d/20: workbench study {args.name} --fidelity paper)")
     failed = sum(s == "failed" for s in statuses(root, study).values())
     if failed:
         print(f"{failed} of {len(study.cases)} cases failed: see workbench status {study.name}; rerun them with "

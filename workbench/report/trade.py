@@ -6,7 +6,7 @@ convergence.csv).
                      run-up and force against the ladder's Richardson estimate, run-up
                      against Su & Mirie too; (c) the curtain's Kt and Kr, (d) its force,
                      against the Richardson estimate. A line per scene and metric over the
-                     ladder of spacings; the presets' spacings marked (draft d/10, paper
+                     ladder of spacings; the presets' spacings marked (draft d/12, paper
                      d/20, fine d/40); the knobs (Courant number, h/l0, PPE tolerance) as
                      crosses beside the paper point they vary.
 """
