@@ -82,10 +82,13 @@ def test_a_suite_ends_in_a_trade_report_of_error_against_cost(tmp_path, monkeypa
     conv = pd.read_csv(folder / "convergence.csv")
     assert set(conv.metric) == {"celerity / sqrt(g d)", "crest ratio, last gauge / first"}
     assert (conv["d/l0"] == "12, 10, 8").all()
-    # the same report is redrawn from the stored results alone
+    # the same report is redrawn from the stored results alone, without the parts' own
     (folder / "trade.png").unlink()
-    assert main(["report", "mini_trade.toml"]) == 0
-    assert (folder / "trade.png").is_file()
+    parts = [tmp_path / "reports" / f"mini_trade-{p}" for p in ("ladder", "courant")]
+    for f in parts[0].glob("*"):
+        f.unlink()
+    assert main(["report", "mini_trade.toml", "--trade-only"]) == 0
+    assert (folder / "trade.png").is_file() and not any(parts[0].iterdir())
 
 
 CONVERGE_STUDY = """

@@ -83,6 +83,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("names", nargs="+", metavar="NAME")
     r.add_argument("--out", default="reports", help="each study's report goes to OUT/<study> (default: reports)")
     r.add_argument("--fidelity", choices=FIDELITIES, help="the cases of this fidelity (default: the last run's)")
+    r.add_argument("--trade-only", action="store_true",
+                   help="of a suite, only its speed-accuracy trade (OUT/<suite>/trade.*), not each part's report")
     return p
 
 
@@ -262,7 +264,9 @@ def main(argv=None) -> int:
         if args.verb == "report":
             for name in args.names:
                 studies = _stored_studies(root, name, args.fidelity)
-                for study in studies:
+                if args.trade_only and studies[0].part is None:
+                    raise StudyError(f"--trade-only: {name} is a study, not a suite")
+                for study in studies if not args.trade_only else ():
                     _report(root, study, args.out)
                 _suite_report(root, studies, args.out)
             return 0

@@ -107,7 +107,7 @@ class Case:
         if abs(modelled - asked) < 1e-9:
             return ""
         return (f"d_immer/d {asked:g} modelled as {modelled:.3g} at l0 = d/{scene.depth / scene.spacing:.3g} "
-                f"(the tip on the particle lattice)")
+                f"(tip on the lattice)")
 
 
 @dataclass
