@@ -78,7 +78,7 @@ def test_a_suite_ends_in_a_trade_report_of_error_against_cost(tmp_path, monkeypa
     assert np.allclose(celerity.reference, exact)
     assert np.allclose(celerity.error, (celerity.value - exact) / exact)
     assert (celerity.error.abs() < 0.1).all()  # the crest travels within 10% of the exact celerity
-    assert (celerity.core_s > 0).all() and (celerity.us > 0).all()
+    assert (celerity.core_s > 0).all() and (celerity.core_s_as_run > 0).all() and (celerity.us > 0).all()
     conv = pd.read_csv(folder / "convergence.csv")
     assert set(conv.metric) == {"celerity / sqrt(g d)", "crest ratio, last gauge / first"}
     assert (conv["d/l0"] == "12, 10, 8").all()

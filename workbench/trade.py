@@ -23,6 +23,7 @@ import solver
 
 from .convergence import Convergence, richardson
 from .references import exact_froude, runup_su_mirie
+from .study import OVERHEAD, step_cost_us
 
 NUMERIC_DEFAULTS = {f.name: f.default for f in fields(solver.Numerics)}
 KNOB_NAMES = {"courant": "C", "h_over_l0": "h/l0", "ppe_tolerance": "tol"}
@@ -90,8 +91,17 @@ def knobs(case) -> dict:
 
 
 def core_seconds(case) -> float:
+    """The case's wall time times its solver threads, as it ran (a loaded machine inflates it)."""
     rec = case.record
     return float(rec.get("wall_seconds", np.nan)) * int(rec.get("threads", 1) or 1)
+
+
+def nominal_core_seconds(case) -> float:
+    """The case's work at the idle machine's cost per particle-step: particles x steps x
+    ``study.step_cost_us`` at its spacing x ``study.OVERHEAD``; what the trade is drawn
+    against, so that a run slowed by others on the machine does not move its point."""
+    rec = case.record
+    return rec["n_particles"] * rec["n_steps"] * step_cost_us(case.depth / rec["l0"]) * 1e-6 * OVERHEAD
 
 
 def groups(cases) -> dict:
@@ -149,7 +159,8 @@ def trade_table(cases) -> tuple[pd.DataFrame, pd.DataFrame]:
                 rows.append({"group": group_label(key), "kind": key[0], "metric": metric.label,
                              "case_id": c.case.case_id, "d/l0": c.depth / c.record["l0"],
                              "knob": ", ".join(f"{KNOB_NAMES.get(k, k)} {v:g}" for k, v in knob.items()) or "ladder",
-                             "core_s": core_seconds(c), "us": c.record.get("us_per_particle_step", np.nan),
+                             "core_s": nominal_core_seconds(c), "core_s_as_run": core_seconds(c),
+                             "us": c.record.get("us_per_particle_step", np.nan),
                              "particles": c.record.get("n_particles"), "steps": c.record.get("n_steps"),
                              "value": value, "reference": ref, "source": source,
                              "error": _error(value, ref, metric.absolute), "absolute": metric.absolute})

@@ -69,7 +69,7 @@ def fig_trade(errors):
                     ax.annotate(k.knob, (k.core_s / 60.0, max(abs(k.error), FLOOR)), fontsize=5.5, color=colour,
                                 xytext=(2, 2), textcoords="offset points")
         relative = not (kind == "curtain" and metrics == ("Kt", "Kr"))
-        ax.set(xscale="log", yscale="log", title=title, xlabel="cost of the case (core-minutes)",
+        ax.set(xscale="log", yscale="log", title=title, xlabel="cost of the case (core-minutes, idle machine)",
                ylabel="|relative error|" if relative else "|error|  (Kt, Kr units)")
         ax.xaxis.set_minor_formatter(NullFormatter())
         if not groups:
@@ -108,12 +108,16 @@ def write_trade_tables(errors, convergence, folder: Path) -> list[Path]:
         lines.append(_md_row([r.group, r.metric, r["d/l0"], _fmt(r.estimate), _fmt(r.error_bar),
                               "none" if not np.isfinite(r.order) else f"{r.order:.2f}", _fmt(r.fit_rms),
                               _fmt(r.finest_change)]))
-    lines += ["", "## Error against cost", "", _md_row(["scene", "metric", "d/l0", "knob", "core-min", "us/p-step",
-                                                         "value", "reference", "error"]), _md_row(["---"] * 9)]
+    lines += ["", "## Error against cost", "",
+              "core-min: particles x steps x the idle machine's cost per particle-step at that spacing; as run: "
+              "wall time x threads (inflated where other runs shared the cores), with its us per particle-step.", "",
+              _md_row(["scene", "metric", "d/l0", "knob", "core-min", "as run (us/p-step)", "value", "reference",
+                       "error"]), _md_row(["---"] * 9)]
     for _, r in errors.iterrows():
         err = "-" if not np.isfinite(r.error) else (f"{r.error:+.3f}" if r.absolute else f"{100 * r.error:+.1f}%")
         lines.append(_md_row([r.group, r.metric, f"{r['d/l0']:.0f}", r.knob, f"{r.core_s / 60:.1f}",
-                              _fmt(r.us), _fmt(r.value), f"{_fmt(r.reference)} ({r.source})", err]))
+                              f"{r.core_s_as_run / 60:.1f} ({_fmt(r.us)})", _fmt(r.value),
+                              f"{_fmt(r.reference)} ({r.source})", err]))
     md.write_text("\n".join(lines) + "\n")
     return [csv, conv_csv, md]
 
