@@ -125,3 +125,10 @@ def test_converge_refines_until_the_error_bar_is_within_the_tolerance(tmp_path, 
     assert main(["report", "conv.toml"]) == 0
     md = (tmp_path / "reports" / "conv" / "summary.md").read_text()
     assert "## Convergence (`workbench converge`, tolerance 1e-06)" in md and "| 15 |" in md
+
+
+def test_an_early_flattening_cannot_shrink_the_error_bar_below_the_extrapolation():
+    # the curtain's Kt at eps 0.6, d_immer/d 0.75 over d/8 ... d/20: a slow rise whose last step flattens
+    conv = richardson([1 / 20, 1 / 16, 1 / 12, 1 / 8], [0.421, 0.417, 0.354, 0.295])
+    assert conv.observed and conv.estimate > 0.5
+    assert conv.error_bar >= 1.25 * abs(conv.estimate - conv.values[0])

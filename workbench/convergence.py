@@ -6,7 +6,9 @@ A metric computed at spacings h_1 < h_2 < ... is taken to behave as f(h) = f0 + 
 f0 and C, a scan in p over ``ORDERS``), and bounds the finest value's distance to f0 by
 the GCI (Roache 1994, *J. Fluids Eng.* 116): GCI = Fs |f_1 - f_2| / (r^p - 1), with r =
 h_2/h_1 the ratio of the two finest spacings, Fs = 1.25 where three or more spacings show
-an order, else Fs = 3 with p = 1 (SPH's first-order floor; two spacings cannot show one).
+an order (and never less than Fs |f_1 - f0|: where the last step flattens earlier than the
+fitted order says, the GCI alone would understate the distance to f0), else Fs = 3 with
+p = 1 (SPH's first-order floor; two spacings cannot show one).
 
 An order is "observed" when the best p lies inside ``ORDERS`` (not at its ends) and the
 fit leaves less than a tenth of the ladder's spread. Otherwise the ladder is not in its
@@ -62,8 +64,9 @@ def richardson(spacings, values) -> Convergence:
     observed = np.isfinite(p) and ORDERS[0] < p < ORDERS[-1] and rms <= 0.1 * spread
     r = h[1] / h[0]
     delta = abs(f[0] - f[1])
-    if observed:
-        estimate, gci = f0, SAFETY_OBSERVED * delta / (r**p - 1.0)
+    if observed:  # never less than the extrapolation itself: a last step that flattens early understates it
+        estimate = f0
+        gci = SAFETY_OBSERVED * max(delta / (r**p - 1.0), abs(f[0] - f0))
     else:
         p, estimate, gci = float("nan"), float(f[0]), SAFETY_ASSUMED * delta / (r**ASSUMED_ORDER - 1.0)
     return Convergence(tuple(h.tolist()), tuple(f.tolist()), float(estimate), float(gci), float(p), float(rms))
