@@ -110,18 +110,19 @@ def converge(root: Path, study: Study, names: list[str], tolerance: float, fines
     immersions = sorted({c.values["immersion"] for c in study.cases if c.kind == "curtain"})
     dims = list(study.grid)
     run_study(study, root, jobs=jobs, out=out)  # the first rung is the study itself
+    def unsettled(points, state) -> set:
+        return {p for p in points if p not in state or any(not c.error_bar <= tolerance for c in state[p].values())}
+
     while True:
         ladder = ladder_study(study, layers)
         state = assess(stored_cases(root, ladder), dims, metrics)
-        pending = {p for p in {_point_key(c, dims) for c in study.cases}
-                   if p not in state or any(not conv.error_bar <= tolerance for conv in state[p].values())}
+        pending = unsettled({_point_key(c, dims) for c in study.cases}, state)
         todo = [c for c in ladder.cases if _point_key(c, dims) in pending]
         if todo:
             ladder.cases = todo
             run_study(ladder, root, jobs=jobs, out=out)
             state = assess(stored_cases(root, ladder), dims, metrics)
-            pending = {p for p in pending
-                       if p not in state or any(not conv.error_bar <= tolerance for conv in state[p].values())}
+            pending = unsettled(pending, state)
         if not pending or next_layers(layers[-1], immersions) > finest:
             break
         layers.append(next_layers(layers[-1], immersions))
