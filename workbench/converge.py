@@ -28,11 +28,10 @@ import numpy as np
 import xarray as xr
 
 from . import store
-from .convergence import richardson
 from .report.stored import stored_cases
 from .runner import run_study, write_summary
 from .study import Study, StudyError, _toml, parse_doc
-from .trade import METRICS
+from .trade import METRICS, ladder_convergence
 
 RATIO = 1.3          # the least refinement from one rung to the next
 
@@ -88,13 +87,13 @@ def _point_key(case, dims) -> tuple:
 
 
 def assess(cases, dims, metrics) -> dict:
-    """{grid point: {metric name: Convergence}} over the finished rungs of each point."""
+    """{grid point: {metric name: Convergence, or None without a finite value}} over the
+    finished rungs of each point."""
     by_point: dict = {}
     for c in cases:
         if c.complete:
             by_point.setdefault(_point_key(c.case, dims), []).append(c)
-    return {point: {m.name: richardson([c.record["l0"] / c.depth for c in done], [m.value(c) for c in done])
-                    for m in metrics} for point, done in by_point.items()}
+    return {point: {m.name: ladder_convergence(done, m) for m in metrics} for point, done in by_point.items()}
 
 
 def converge(root: Path, study: Study, names: list[str], tolerance: float, finest: int,
@@ -110,8 +109,10 @@ def converge(root: Path, study: Study, names: list[str], tolerance: float, fines
     immersions = sorted({c.values["immersion"] for c in study.cases if c.kind == "curtain"})
     dims = list(study.grid)
     run_study(study, root, jobs=jobs, out=out)  # the first rung is the study itself
+
     def unsettled(points, state) -> set:
-        return {p for p in points if p not in state or any(not c.error_bar <= tolerance for c in state[p].values())}
+        return {p for p in points if p not in state or any(c is None or not c.error_bar <= tolerance
+                                                          for c in state[p].values())}
 
     while True:
         ladder = ladder_study(study, layers)
@@ -144,6 +145,8 @@ def _store(root: Path, study: Study, state: dict, metrics, tolerance: float) -> 
         index = tuple(study.grid[k].index(v) for k, v in zip(dims, point))
         for m in metrics:
             conv = convs[m.name]
+            if conv is None:
+                continue
             for suffix, value in (("finest", conv.values[0]), ("estimate", conv.estimate),
                                   ("error_bar", conv.error_bar), ("order", conv.order),
                                   ("finest_layers", 1.0 / conv.spacings[0])):

@@ -24,6 +24,7 @@ import solver
 from .convergence import Convergence, richardson
 from .references import exact_froude, runup_su_mirie
 from .study import OVERHEAD, step_cost_us
+from .tables import scaled
 
 NUMERIC_DEFAULTS = {f.name: f.default for f in fields(solver.Numerics)}
 KNOB_NAMES = {"courant": "C", "h_over_l0": "h/l0", "ppe_tolerance": "tol"}
@@ -44,13 +45,9 @@ class Metric:
 
     def value(self, case) -> float:
         v = case.metric(self.stored)
-        if self.scale == "d":
-            return v / case.depth
-        if self.scale == "F":
-            return v / case.rho_g_d2
         if self.scale == "c0":
             return v / np.sqrt(case.gravity * case.depth)
-        return v
+        return scaled(v, self.scale, case.depth, case.rho_g_d2 / case.depth**2)
 
     def exact(self, case) -> float | None:
         if self.name == "celerity":
