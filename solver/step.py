@@ -82,6 +82,8 @@ class ISPHState:
         self.nf = particles.n_fluid
         self.na = particles.n_active
         self.rho = np.full(n, numerics.rho0)
+        self.rho_now = np.full(n, numerics.rho0)  # summation density at r(t): the PPE's density error
+        self.div_now = np.zeros(particles.n_active)
         self.xs, self.ys = self.x.copy(), self.y.copy()
         self.us, self.vs = self.u.copy(), self.v.copy()
         self.div = np.zeros(self.na)
@@ -146,6 +148,10 @@ class ISPHState:
         density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, self.weight, h,
                                self.wet, self.mirrored, num.rho0, self.rho, self.div)
         rho_a = self.rho[:na]
+        mixed = num.source == "mixed"
+        if mixed:
+            density_and_divergence(self.x, self.y, self.u, self.v, self.m, na, self.table, self.count, self.weight,
+                                   h, self.wet, self.mirrored, num.rho0, self.rho_now, self.div_now)
         free_surface(self.rho, nf, na, self.table, self.count, (1.0 - num.surface_threshold) * num.rho0,
                      (1.0 - max(num.surface_anchor, num.surface_threshold)) * num.rho0, self.surface)
         if paper_walls:
@@ -165,9 +171,9 @@ class ISPHState:
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, unknown, interior.size, p,
             neumann, tangent)
-        m_i, rho_i = self.m[interior], rho_a[interior]
+        m_i, rho_i = self.m[interior], (self.rho_now if mixed else self.rho)[interior]
         rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
-        if num.source == "mixed":
+        if mixed:
             rhs -= m_i * self.div[interior] / dt
         solution = np.ascontiguousarray(p[interior])
         agg, n_coarse = coarse_aggregates(self.xs[interior], self.ys[interior], self.p_.curtain_x, 2.0 * h)
