@@ -109,7 +109,12 @@ class Numerics:
                   layers would put the surface ~1.5 l0 too deep
     source        PPE source: "density" is the paper's density invariance (Eq. 10);
                   "mixed" adds the velocity divergence to a fraction
-                  ``density_relaxation`` of the density term (Asai et al. 2012)
+                  ``density_relaxation`` of the density term (Asai et al. 2012), whose
+                  density is the summation density at r(t), Asai's rho^n. Taken at r*
+                  (as Eq. 10 does), the predictor's fall g dt^2 onto the bed read as
+                  compression: still water rose by ~0.6 g dt^2 a step and the fluid's
+                  energy gained 8.6% (wall, eps = 0.3) and 11-12% (curtain) of the wave's
+                  energy over a run at draft; 0.6-1.2% with rho^n
     walls         "ppe" (paper 4.1: wall particles are PPE unknowns, dummies take their
                   pressure) or "mirror": walls and dummies carry the fluid particle's own
                   pressure continued by the projection's Neumann condition

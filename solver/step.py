@@ -83,7 +83,7 @@ class ISPHState:
         self.na = particles.n_active
         self.rho = np.full(n, numerics.rho0)
         self.rho_now = np.full(n, numerics.rho0)  # summation density at r(t): the PPE's density error
-        self.div_now = np.zeros(particles.n_active)
+        self.div_now = np.zeros(particles.n_active)  # scratch: that pass's divergence is not used
         self.xs, self.ys = self.x.copy(), self.y.copy()
         self.us, self.vs = self.u.copy(), self.v.copy()
         self.div = np.zeros(self.na)
@@ -149,7 +149,7 @@ class ISPHState:
                                self.wet, self.mirrored, num.rho0, self.rho, self.div)
         rho_a = self.rho[:na]
         mixed = num.source == "mixed"
-        if mixed:
+        if mixed:  # the density error of the mixed source, at r(t) (``Numerics.source``)
             density_and_divergence(self.x, self.y, self.u, self.v, self.m, na, self.table, self.count, self.weight,
                                    h, self.wet, self.mirrored, num.rho0, self.rho_now, self.div_now)
         free_surface(self.rho, nf, na, self.table, self.count, (1.0 - num.surface_threshold) * num.rho0,

@@ -101,11 +101,10 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
     assert record["provenance"]["dependencies"]["numba"] != "missing"
     assert record["n_particles"] > 0 and record["n_steps"] > 0 and record["threads"] >= 1
     # every case records its conservation: the volume holds within 0.5%; the energy rises by
-    # ~6% of the wave's at this draft spacing and, 0.5 s in, ends 5% above its start (measured:
-    # the water column swells by ~0.06% of its volume as the lattice relaxes, and lifts its
-    # potential energy by that much)
+    # 1.4% of the wave's at this draft spacing, 0.5 s in (measured; 6.0% with the mixed
+    # source's density term at r*, which lifted the water column: ``Numerics.source``)
     assert abs(record["metrics"]["volume_change"]) < 5e-3
-    assert 0.0 < record["metrics"]["energy_rise"] < 0.08 and abs(record["metrics"]["energy_loss"]) < 0.08
+    assert 0.0 < record["metrics"]["energy_rise"] < 0.03 and abs(record["metrics"]["energy_loss"]) < 0.03
 
     summary = xr.open_dataset(root / "tiny" / "summary.nc")
     assert summary.amplitude_ratio.dims == ("epsilon",)
