@@ -112,7 +112,7 @@ class Numerics:
                   ``density_relaxation`` of the density term (Asai et al. 2012), whose
                   density is the summation density at r(t), Asai's rho^n. Taken at r*
                   (as Eq. 10 does), the predictor's fall g dt^2 onto the bed read as
-                  compression: still water rose by ~0.6 g dt^2 a step and the fluid's
+                  compression: still water settled ~0.6 g dt^2 above its lattice and the fluid's
                   energy gained 8.6% (wall, eps = 0.3) and 11-12% (curtain) of the wave's
                   energy over a run at draft; 0.6-1.2% with rho^n
     walls         "ppe" (paper 4.1: wall particles are PPE unknowns, dummies take their
