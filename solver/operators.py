@@ -43,9 +43,13 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity
 
 
 @numba.njit(cache=True, parallel=True)
-def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet, mirrored, rho0, rho, div):
+def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet, mirrored, rho0, rho, div,
+                           now, x0, y0, rho_now):
     """One pass for the summation density, Eq. (12) (self term included), and the
-    velocity divergence of the "mixed" PPE source, for fluid and wall particles.
+    velocity divergence of the "mixed" PPE source, for fluid and wall particles; with
+    ``now``, the same pass also sums the density at the positions (x0, y0) of r(t) into
+    ``rho_now`` (the mixed source's density error, ``Numerics.source``), over the same
+    pairs.
 
     A boundary particle counts in the density with its wetness ``wet`` (1 for fluid): a
     dry wall above the waterline must not make the fluid at the wall look deeper than it
@@ -57,6 +61,7 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
     for a in numba.prange(n_active):
         weighted = weight[a, -1] != 0.0
         s = m[a] * w0
+        s0 = s
         dv = 0.0
         for k in range(count[a]):
             b = table[a, k]
@@ -65,11 +70,17 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
             r = math.sqrt(dx * dx + dy * dy)
             mb = row_weight(weight, a, k, weighted) * m[b]
             s += wet[b] * mb * kernel_w(r, h)
+            if now:
+                dx0 = x0[a] - x0[b]
+                dy0 = y0[a] - y0[b]
+                s0 += wet[b] * mb * kernel_w(math.sqrt(dx0 * dx0 + dy0 * dy0), h)
             if not mirrored[b] and r > 1e-12:
                 f = mb / rho0 * kernel_dwdr(r, h) / r
                 dv += f * ((u[b] - u[a]) * dx + (v[b] - v[a]) * dy)
         rho[a] = s
         div[a] = dv
+        if now:
+            rho_now[a] = s0
 
 
 @numba.njit(cache=True)

@@ -82,8 +82,7 @@ class ISPHState:
         self.nf = particles.n_fluid
         self.na = particles.n_active
         self.rho = np.full(n, numerics.rho0)
-        self.rho_now = np.full(n, numerics.rho0)  # summation density at r(t): the PPE's density error
-        self.div_now = np.zeros(particles.n_active)  # scratch: that pass's divergence is not used
+        self.rho_now = np.full(self.na, numerics.rho0)  # summation density at r(t): the PPE's density error
         self.xs, self.ys = self.x.copy(), self.y.copy()
         self.us, self.vs = self.u.copy(), self.v.copy()
         self.div = np.zeros(self.na)
@@ -145,13 +144,11 @@ class ISPHState:
         self._neighbours(self.xs, self.ys)
         if not paper_walls:
             wall_wetness(self.ys, nf, na, self.table, self.count, self.l0, self.mirror, self.wet)
+        mixed = num.source == "mixed"  # its density error is at r(t) (``Numerics.source``)
         density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, self.weight, h,
-                               self.wet, self.mirrored, num.rho0, self.rho, self.div)
+                               self.wet, self.mirrored, num.rho0, self.rho, self.div, mixed, self.x, self.y,
+                               self.rho_now)
         rho_a = self.rho[:na]
-        mixed = num.source == "mixed"
-        if mixed:  # the density error of the mixed source, at r(t) (``Numerics.source``)
-            density_and_divergence(self.x, self.y, self.u, self.v, self.m, na, self.table, self.count, self.weight,
-                                   h, self.wet, self.mirrored, num.rho0, self.rho_now, self.div_now)
         free_surface(self.rho, nf, na, self.table, self.count, (1.0 - num.surface_threshold) * num.rho0,
                      (1.0 - max(num.surface_anchor, num.surface_threshold)) * num.rho0, self.surface)
         if paper_walls:

@@ -40,7 +40,8 @@ def disordered():
     wet = np.ones(p.size)
     rho = np.full(p.size, num.rho0)
     div = np.zeros(p.n_active)
-    density_and_divergence(x, y, p.u, p.v, p.m, p.n_active, table, count, weight, h, wet, mirrored, num.rho0, rho, div)
+    density_and_divergence(x, y, p.u, p.v, p.m, p.n_active, table, count, weight, h, wet, mirrored, num.rho0, rho, div,
+                           False, x, y, rho)
     surface = rho[:p.n_active] < (1 - num.surface_threshold) * num.rho0
     surface[p.n_fluid:] = True
     interior = np.flatnonzero(~surface)
@@ -190,7 +191,7 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down()
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 2 * h, table, weight)
     rho = np.full(p.size, num.rho0)
     density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, np.ones(p.size),
-                           p.kind != FLUID, num.rho0, rho, np.zeros(p.n_active))
+                           p.kind != FLUID, num.rho0, rho, np.zeros(p.n_active), False, p.x, p.y, rho)
     loose, anchor = (1 - num.surface_threshold) * num.rho0, (1 - num.surface_anchor) * num.rho0
     flags = np.zeros(p.n_active, bool)
     free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, flags)
