@@ -2,6 +2,7 @@
 scaling with particle count and peak memory.
 
     python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2]
+                               [--h-over-l0 2.0] [--dummy-layers 3]
     python benchmarks/speed.py --ladder [--steps 10]
 
 The first form times ``steps`` steps of two scenes after a warm-up (numba compiled and
@@ -9,6 +10,8 @@ cached), at each thread count: the paper's curtain flume (eps = 0.3, d_immer/d =
 vertical-wall flume (eps = 0.3), both d = 0.2 m. It prints us per particle-step, PCG
 iterations per step, the speed-up over one thread, the split by stage (each numba kernel
 is one call from Python, so cProfile times it) and the peak resident memory.
+``--h-over-l0`` and ``--dummy-layers`` set those numerics (the knobs that set the pairs
+per particle and the particles behind each wall).
 
 ``--ladder`` runs the wall scene over l0 = d/10 ... d/95 (about 5,000 to 330,000
 particles), one thread, each rung in a process of its own so that its peak memory is its
@@ -43,12 +46,13 @@ D = 0.2
 LADDER = (10, 14, 20, 28, 40, 56, 80, 95)  # particles per depth
 
 
-def scenes(fidelity="paper", spacing=None):
+def scenes(fidelity="paper", spacing=None, numerics=None):
     """The two scenes at a fidelity preset, or at the spacing ``spacing`` (m) when given."""
+    numerics = numerics or solver.Numerics()
     curtain = solver.Scene(depth=D, wave=solver.SolitaryWave(0.3), structure=solver.Curtain(4.0, 0.5), length=10.0,
-                           fidelity=fidelity, l0=spacing)
+                           fidelity=fidelity, l0=spacing, numerics=numerics)
     wall = solver.Scene(depth=D, wave=solver.SolitaryWave(0.3), structure=solver.VerticalWall(), fidelity=fidelity,
-                        l0=spacing)
+                        l0=spacing, numerics=numerics)
     return {"curtain": curtain, "wall": wall}
 
 
@@ -110,6 +114,8 @@ def main():
     ap.add_argument("--steps", type=int, help="timed steps (default: 60, or 10 per rung of the ladder)")
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts (default 1,2)")
     ap.add_argument("--ladder", action="store_true", help="the l0 ladder of the wall scene, one thread")
+    ap.add_argument("--h-over-l0", type=float, default=2.0, help="smoothing length h / l0 (default: the paper's 2)")
+    ap.add_argument("--dummy-layers", type=int, default=3, help="dummy layers behind each wall (default 3)")
     ap.add_argument("--rung", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.rung:
@@ -118,7 +124,8 @@ def main():
         return ladder(args.steps or 10)
     args.steps = args.steps or 60
     threads = [int(t) for t in args.threads.split(",")]
-    for name, scene in scenes(fidelity=args.fidelity).items():
+    numerics = solver.Numerics(h_over_l0=args.h_over_l0, dummy_layers=args.dummy_layers)
+    for name, scene in scenes(fidelity=args.fidelity, numerics=numerics).items():
         one = None
         for t in threads:
             n, us, its, shares = measure(scene, args.steps, t)

@@ -78,6 +78,10 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
         assert cost["steps"] == pytest.approx(ran["n_steps"], rel=0.3)
         other = next(r for r in records if r["case_id"] != case.case_id)
         assert cost["us"] == pytest.approx(other["us_per_particle_step"])   # the other case's, as it ran
+    # at another smoothing length the pairs per particle differ: the measured cost is not reused
+    smoother = load_study(str(flume_study(tmp_path, name="smoother", extra="[numerics]\nh_over_l0 = 1.3")))
+    us = [estimate_cost(c, store.measured_costs(root))["us"] for c in smoother.cases]
+    assert max(us) < 0.6 * min(r["us_per_particle_step"] for r in records)
     assert run_study(study, root, jobs=2) == []
     assert "nothing to run" in capsys.readouterr().err
     twin = flume_study(tmp_path, name="twin")  # the same cases under another name: copied, so free

@@ -148,16 +148,17 @@ def saved_study(root: Path, name: str) -> dict | None:
     return read_json(root / name / "study.json")
 
 
-def spacing_key(l0: float) -> float:
-    """l0 as a key of the measured costs (equal spacings from different arithmetic agree)."""
-    return round(float(l0), 12)
+def spacing_key(l0: float, h_over_l0: float = 2.0) -> tuple:
+    """l0 and h/l0 as a key of the measured costs (equal values from different arithmetic
+    agree): a particle-step's cost depends on both."""
+    return round(float(l0), 12), round(float(h_over_l0), 9)
 
 
 def measured_costs(root: Path, latest: int = 8) -> dict:
     """What the done cases of the workspace cost, as they ran (``study.estimate_cost``
     reads it), the ``latest`` of each kind by end time (the code and machine as they are):
 
-        "us":       {spacing_key(l0): {case id: us per particle-step}}
+        "us":       {spacing_key(l0, h_over_l0): {case id: us per particle-step}}
         "speed":    {(scene kind, epsilon): {case id: the fastest speed the time step
                     followed, C l0 n_steps / duration, over eps sqrt(g d)}}
         "overhead": {case id: the case's wall time over its solver time (set-up, analysis,
@@ -169,10 +170,11 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
         if not (rec and rec.get("status") == "done" and rec.get("us_per_particle_step")):
             continue
         key = (rec.get("end", ""), rec["case_id"])
-        found["us"].setdefault(spacing_key(rec["l0"]), []).append(key + (rec["us_per_particle_step"],))
+        point = read_json(path.parent / "statepoint.json") or {}
+        spacing = spacing_key(rec["l0"], point.get("h_over_l0", solver.Numerics().h_over_l0))
+        found["us"].setdefault(spacing, []).append(key + (rec["us_per_particle_step"],))
         if rec.get("solver_seconds"):
             found["overhead"].setdefault(None, []).append(key + (rec["wall_seconds"] / rec["solver_seconds"],))
-        point = read_json(path.parent / "statepoint.json") or {}
         if point.get("duration") and point.get("epsilon"):
             courant = point.get("courant", solver.Numerics().courant)
             speed = courant * rec["l0"] * rec["n_steps"] / point["duration"]

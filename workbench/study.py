@@ -65,6 +65,10 @@ PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
 # benchmark's 20-step figure, 6.07, times the same whole-run excess, 1.18); interpolated
 # log-log in between. A workspace's own done cases at a spacing replace it.
 STEP_COST_US = ((10.0, 3.7), (20.0, 6.05), (40.0, 7.2))
+# a particle-step's cost at smoothing length h/l0 over its cost at the paper's 2 (the pairs
+# per particle go as (h/l0)^2): 0.06 + 0.94 (h / 2 l0)^2 fits benchmarks/speed.py at paper
+# fidelity, one thread (h/l0 1.5: 0.58-0.59 measured, 0.59 fitted; 1.3: 0.46-0.50, 0.46)
+SMOOTHING_FIXED_SHARE = 0.06
 # the time-step speed of a run (C l0 steps / duration) over eps sqrt(g d), by scene kind,
 # the medians of the paper runs' records: curtain 1.1-1.45 (eps 0.6 and 0.3), wall 0.95-1.0
 # above eps 0.3; a workspace's own done cases of the kind and eps replace it
@@ -433,16 +437,19 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
     return study
 
 
-def step_cost_us(layers: float, measured: list | tuple = ()) -> float:
-    """us per particle-step at ``layers`` = d/l0 particles per depth: the median of
-    ``measured`` (done cases at this spacing, as they ran) when there are any, else
-    ``STEP_COST_US`` interpolated log-log (and extrapolated along its end segments)."""
+def step_cost_us(layers: float, measured: list | tuple = (), h_over_l0: float = 2.0) -> float:
+    """us per particle-step at ``layers`` = d/l0 particles per depth and smoothing length
+    ``h_over_l0``: the median of ``measured`` (done cases at this spacing and smoothing
+    length, as they ran) when there are any, else ``STEP_COST_US`` interpolated log-log
+    (and extrapolated along its end segments) times the smoothing length's share
+    (``SMOOTHING_FIXED_SHARE``)."""
     if len(measured):
         return float(np.median(measured))
     n, us = np.log(np.array(STEP_COST_US)).T
     x = np.log(layers)
     k = int(np.clip(np.searchsorted(n, x) - 1, 0, len(n) - 2))
-    return float(np.exp(us[k] + (us[k + 1] - us[k]) * (x - n[k]) / (n[k + 1] - n[k])))
+    pairs = SMOOTHING_FIXED_SHARE + (1.0 - SMOOTHING_FIXED_SHARE) * (h_over_l0 / 2.0) ** 2
+    return pairs * float(np.exp(us[k] + (us[k + 1] - us[k]) * (x - n[k]) / (n[k + 1] - n[k])))
 
 
 def estimate_cost(case: Case, measured: dict | None = None) -> dict:
@@ -450,7 +457,8 @@ def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     scene builds them; the steps from the time-step limit dt = C l0 / V (Eq. 18) with V the
     larger of k eps sqrt(g d) and the floor sqrt(g l0), k measured on the workspace's done
     cases of this kind and eps (else ``WAVE_SPEED_PER_EPSILON``); the cost of a
-    particle-step from its done cases at this spacing (else ``STEP_COST_US``); and their
+    particle-step from its done cases at this spacing and smoothing length (else
+    ``step_cost_us``' defaults); and their
     wall time over solver time (else ``OVERHEAD``). ``measured``: ``store.measured_costs``;
     the case itself is left out of it."""
     scene = case.scene()
@@ -466,7 +474,8 @@ def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     k = float(np.median(ratios)) if ratios else WAVE_SPEED_PER_EPSILON[case.kind]
     speed = max(k * eps * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(np.ceil(case.duration / (scene.numerics.courant * l0 / speed)))
-    us = step_cost_us(d / l0, others(measured.get("us", {}).get(spacing_key(l0), {})))
+    h_over_l0 = scene.numerics.h_over_l0
+    us = step_cost_us(d / l0, others(measured.get("us", {}).get(spacing_key(l0, h_over_l0), {})), h_over_l0)
     overhead = others(measured.get("overhead", {}))
     overhead = float(np.median(overhead)) if overhead else OVERHEAD
     return {"particles": n, "steps": steps, "us": us, "core_seconds": n * steps * us * 1e-6 * overhead}

@@ -95,10 +95,13 @@ def core_seconds(case) -> float:
 
 def nominal_core_seconds(case) -> float:
     """The case's work at the idle machine's cost per particle-step: particles x steps x
-    ``study.step_cost_us`` at its spacing x ``study.OVERHEAD``; what the trade is drawn
-    against, so that a run slowed by others on the machine does not move its point."""
+    ``study.step_cost_us`` at its spacing and smoothing length x ``study.OVERHEAD``; what
+    the trade is drawn against, so that a run slowed by others on the machine does not
+    move its point."""
     rec = case.record
-    return rec["n_particles"] * rec["n_steps"] * step_cost_us(case.depth / rec["l0"]) * 1e-6 * OVERHEAD
+    smoothing = case.case.values.get("h_over_l0", NUMERIC_DEFAULTS["h_over_l0"])
+    us = step_cost_us(case.depth / rec["l0"], h_over_l0=smoothing)
+    return rec["n_particles"] * rec["n_steps"] * us * 1e-6 * OVERHEAD
 
 
 def groups(cases) -> dict:
