@@ -144,6 +144,22 @@ class Numerics:
                   by 20-30 tau from the wall corners; 2 keeps it under 2% at draft and
                   0.6% at paper fidelity (1 keeps draft under 0.5% but takes another
                   1% off a propagating crest over 20 d at draft)
+    rate_courant  the Courant number at which the scheme's per-step relaxations act at
+                  full strength: the mirror walls' Neumann condition (each step it takes
+                  the wall's share of a near-wall particle's normal velocity u*.n), the
+                  density error's relaxed fraction in the PPE source and the shifting
+                  displacement. At a smaller Courant number C each is scaled by
+                  C / rate_courant, so that it acts at a rate per unit time set by the
+                  spacing and the flow (l0 / Vmax) rather than once per step; at C >=
+                  rate_courant each acts once per step as before (a larger fraction would
+                  overshoot). 0 = once per step at any C. Acting once per step, they grew
+                  as 1/dt and slowed the water streaming under a deep curtain's tip, where
+                  u*.n is not zero a spacing from the wall: Kt fell from 0.539 to 0.469 as
+                  C went from 0.1 to 0.05 (eps 0.3, d_immer/d 0.75, paper fidelity);
+                  ``benchmarks/gap_flux_dt.py`` at draft: the water passing under the tip
+                  in 0.3 s at C 0.05 over that at C 0.1, 0.839 once per step, 0.968 scaled.
+                  Default 0.1, the paper's Courant number: every result at C >= 0.1 is
+                  unchanged
     """
 
     courant: float = 0.1
@@ -163,6 +179,7 @@ class Numerics:
     tip_band: float = 2.0
     dummy_layers: int = 3
     surface_filter: float = 2.0
+    rate_courant: float = 0.1
     gravity: float = 9.81
     rho0: float = 1000.0
 
@@ -171,11 +188,12 @@ class Numerics:
         """The paper's scheme as printed: density-invariance source (10), symmetric
         gradient (14), wall particles in the PPE with dummies at the wall's pressure
         (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), no shifting,
-        a sharp cut between the curtain's faces at its tip."""
+        a sharp cut between the curtain's faces at its tip, every step's corrections once per
+        step."""
         base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
                     surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, position_update="centred",
                     shifting=0.0,
-                    surface_filter=0.0, tip_band=0.0)
+                    surface_filter=0.0, tip_band=0.0, rate_courant=0.0)
         base.update(changes)
         return cls(**base)
 
@@ -213,6 +231,8 @@ class Numerics:
                   f"must lie in [0, {2.0 * self.h_over_l0:g}] (in l0: the kernel's reach)")
         if not self.surface_filter >= 0.0:
             _fail("numerics.surface_filter", self.surface_filter, "must be >= 0 (0 = off; in sqrt(l0/g))")
+        if not self.rate_courant >= 0.0:
+            _fail("numerics.rate_courant", self.rate_courant, "must be >= 0 (0: once per step; default 0.1)")
         if not 2 <= self.dummy_layers <= 6:
             _fail("numerics.dummy_layers", self.dummy_layers, "must lie in 2..6")
 

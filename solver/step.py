@@ -133,7 +133,9 @@ class ISPHState:
             self.fresh_table = True
         self.steps += 1
         paper_walls = num.walls == "ppe"
-        neumann = 0.0 if paper_walls else num.rho0 / dt        # Neumann: dP/dn = rho0 u*.n/dt
+        # the per-step relaxations' strength at this step (``Numerics.rate_courant``)
+        rate = min(1.0, num.courant / num.rate_courant) if num.rate_courant > 0.0 else 1.0
+        neumann = 0.0 if paper_walls else rate * num.rho0 / dt        # Neumann: dP/dn = rho0 u*.n/dt
         tangent = 0.0 if paper_walls else num.rho0  # ... and the last step's grad P on a wall's tangent
         if self.fresh_table:
             self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t)
@@ -169,7 +171,8 @@ class ISPHState:
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, unknown, interior.size, p,
             neumann, tangent)
         m_i, rho_i = self.m[interior], (self.rho_now if mixed else self.rho)[interior]
-        rhs = num.density_relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
+        relaxation = num.density_relaxation * (rate if mixed else 1.0)  # Eq. (10) itself is not a relaxation
+        rhs = relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
         if mixed:
             rhs -= m_i * self.div[interior] / dt
         solution = np.ascontiguousarray(p[interior])
@@ -194,7 +197,7 @@ class ISPHState:
                                     self.weight, h, self.surface, strength, num.rho0)
         if num.shifting > 0.0:
             shift_particles(self.x, self.y, self.m, nf, self.table, self.count, self.weight, h, self.surface,
-                            num.shifting, num.rho0)
+                            rate * num.shifting, num.rho0)
         if not paper_walls:
             walls = self.walls
             wall_pressure(self.xs, self.ys, p, self.gx, self.gy, nf, walls, self.side, self.curtain, self.table,

@@ -56,6 +56,11 @@ FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "structure.i
               "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth", "length": "length", "l0": "l0",
               "fidelity": "fidelity", "duration": "duration"}
 NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
+# Numerics settings added after runs were kept: a case's id carries one only when it is set
+# away from its default, so that the kept runs keep their ids (rate_courant's default
+# changes nothing at C >= 0.1, where they ran; a kept run at a smaller C ran the old scheme,
+# as its record's commit says)
+LATE_NUMERICS = ("rate_courant",)
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
@@ -425,8 +430,10 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
         except SceneError as exc:
             raise _scene_error(path, exc, base, grid, point) from None
         values["duration"] = head.get("duration") or default_duration(kind, scene, values["gauges"])
+        numerics = {f.name: getattr(scene.numerics, f.name) for f in fields(solver.Numerics)
+                    if not (f.name in LATE_NUMERICS and getattr(scene.numerics, f.name) == f.default)}
         statepoint = {"kind": kind, "l0": scene.spacing, "length": scene.flume_length, "crest_x": scene.crest_x,
-                      "numerics": {f.name: getattr(scene.numerics, f.name) for f in fields(solver.Numerics)},
+                      "numerics": numerics,
                       **{k: v for k, v in values.items() if k not in NUMERIC_KEYS and k != "fidelity"}}
         study.cases.append(Case(study=study.name, kind=kind, values=values, case_id=case_id(statepoint),
                                 grid_point=point))
