@@ -154,12 +154,12 @@ class Numerics:
                   rate_courant each acts once per step as before (a larger fraction would
                   overshoot). 0 = once per step at any C. Acting once per step, they grew
                   as 1/dt and slowed the water streaming under a deep curtain's tip, where
-                  u*.n is not zero a spacing from the wall: Kt fell from 0.539 to 0.469 as
-                  C went from 0.1 to 0.05 (eps 0.3, d_immer/d 0.75, paper fidelity);
-                  ``benchmarks/gap_flux_dt.py`` at draft: the water passing under the tip
-                  in 0.3 s at C 0.05 over that at C 0.1, 0.839 once per step, 0.968 scaled.
-                  Default 0.1, the paper's Courant number: every result at C >= 0.1 is
-                  unchanged
+                  u*.n is not zero a spacing from the wall. Curtain eps 0.3, d_immer/d
+                  0.75, draft: Kt 0.474 at C 0.1; at C 0.05 0.385 once per step, 0.441
+                  scaled (Kr 0.557; 0.651, 0.548). ``benchmarks/gap_flux_dt.py`` at draft:
+                  the water passing under the tip in 0.3 s at C 0.05 over that at C 0.1,
+                  0.839 once per step, 0.968 scaled. Default 0.1, the paper's Courant
+                  number: every result at C >= 0.1 is unchanged
     """
 
     courant: float = 0.1
