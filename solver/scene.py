@@ -159,7 +159,11 @@ class Numerics:
                   scaled (Kr 0.557; 0.651, 0.548). ``benchmarks/gap_flux_dt.py`` at draft:
                   the water passing under the tip in 0.3 s at C 0.05 over that at C 0.1,
                   0.839 once per step, 0.968 scaled. Default 0.1, the paper's Courant
-                  number: every result at C >= 0.1 is unchanged
+                  number: every result at C >= 0.1 is unchanged. 0.2 (the strengths of a
+                  step at C 0.2, taken at C 0.1) left the draft curtain's Kt nearly free
+                  of C (0.507, 0.524, 0.524 at C 0.05, 0.1, 0.2) but still water, the
+                  curtain's still water and the flume failed their tests (9 of 18): the
+                  strengths of C 0.1 are what keep them quiet
     """
 
     courant: float = 0.1
