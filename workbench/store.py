@@ -148,7 +148,7 @@ def saved_study(root: Path, name: str) -> dict | None:
     return read_json(root / name / "study.json")
 
 
-def spacing_key(l0: float, h_over_l0: float = 2.0) -> tuple:
+def spacing_key(l0: float, h_over_l0: float) -> tuple:
     """l0 and h/l0 as a key of the measured costs (equal values from different arithmetic
     agree): a particle-step's cost depends on both."""
     return round(float(l0), 12), round(float(h_over_l0), 9)

@@ -70,9 +70,10 @@ PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
 # benchmark's 20-step figure, 6.07, times the same whole-run excess, 1.18); interpolated
 # log-log in between. A workspace's own done cases at a spacing replace it.
 STEP_COST_US = ((10.0, 3.7), (20.0, 6.05), (40.0, 7.2))
-# a particle-step's cost at smoothing length h/l0 over its cost at the paper's 2 (the pairs
-# per particle go as (h/l0)^2): 0.06 + 0.94 (h / 2 l0)^2 fits benchmarks/speed.py at paper
-# fidelity, one thread (h/l0 1.5: 0.58-0.59 measured, 0.59 fitted; 1.3: 0.46-0.50, 0.46)
+STEP_COST_H_OVER_L0 = 2.0  # the smoothing length STEP_COST_US was measured at (the paper's)
+# a particle-step's cost at smoothing length h/l0 over its cost at STEP_COST_H_OVER_L0 (the
+# pairs per particle go as (h/l0)^2): 0.06 + 0.94 (h / 2 l0)^2 fits benchmarks/speed.py at
+# paper fidelity, one thread (h/l0 1.5: 0.58-0.59 measured, 0.59 fitted; 1.3: 0.46-0.50, 0.46)
 SMOOTHING_FIXED_SHARE = 0.06
 # the time-step speed of a run (C l0 steps / duration) over eps sqrt(g d), by scene kind,
 # the medians of the paper runs' records: curtain 1.1-1.45 (eps 0.6 and 0.3), wall 0.95-1.0
@@ -444,7 +445,7 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
     return study
 
 
-def step_cost_us(layers: float, measured: list | tuple = (), h_over_l0: float = 2.0) -> float:
+def step_cost_us(layers: float, measured: list | tuple = (), h_over_l0: float = STEP_COST_H_OVER_L0) -> float:
     """us per particle-step at ``layers`` = d/l0 particles per depth and smoothing length
     ``h_over_l0``: the median of ``measured`` (done cases at this spacing and smoothing
     length, as they ran) when there are any, else ``STEP_COST_US`` interpolated log-log
@@ -455,7 +456,7 @@ def step_cost_us(layers: float, measured: list | tuple = (), h_over_l0: float = 
     n, us = np.log(np.array(STEP_COST_US)).T
     x = np.log(layers)
     k = int(np.clip(np.searchsorted(n, x) - 1, 0, len(n) - 2))
-    pairs = SMOOTHING_FIXED_SHARE + (1.0 - SMOOTHING_FIXED_SHARE) * (h_over_l0 / 2.0) ** 2
+    pairs = SMOOTHING_FIXED_SHARE + (1.0 - SMOOTHING_FIXED_SHARE) * (h_over_l0 / STEP_COST_H_OVER_L0) ** 2
     return pairs * float(np.exp(us[k] + (us[k + 1] - us[k]) * (x - n[k]) / (n[k + 1] - n[k])))
 
 
