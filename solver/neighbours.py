@@ -14,19 +14,23 @@ above the tip has a weight falling linearly from 1 at the tip to 0 at tip + band
 beside it in ``weight`` (1 for every other pair), and every operator scales the pair's
 mass by it. With a sharp cut, a particle beside the tip saw a neighbour across the curtain
 appear and vanish from one step to the next, and both faces' pressures jumped with it
-(``Numerics.tip_band``).
+(``Numerics.tip_band``). Water passing under the tip crosses the curtain's plane, where
+the group of curtain particles it sees changes from the seaward one to the lee one; that
+hand-over is linear over ``crossing`` (``Numerics.tip_crossing``).
 """
 import numba
 import numpy as np
 
 
 @numba.njit(cache=True, inline="always")
-def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band):
+def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band, crossing):
     """How much particles a and b see of each other, 0 to 1 (0: not at all). ``s`` is 0, or
     the side (-1 seaward, +1 lee) of a curtain particle group; a group is seen only from
-    its own side of the curtain, and two others not through the curtain (it reaches above
-    any run-up), except within ``band`` above its tip, through which the weight falls
-    linearly from 1 to 0 (a sharp cut at the tip when band = 0)."""
+    its own side of the curtain (handed over linearly across the curtain's plane over the
+    width ``crossing``, which only water passing under the tip reaches), and two others
+    not through the curtain (it reaches above any run-up), except within ``band`` above
+    its tip, through which the weight falls linearly from 1 to 0 (a sharp cut at the tip
+    when band = 0)."""
     if sa == 0 and sb == 0:
         if (xa - curtain_x) * (xb - curtain_x) >= 0.0:
             return 1.0
@@ -39,8 +43,18 @@ def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band):
     if sa != 0 and sb != 0:
         return 1.0 if sa == sb else 0.0
     if sa == 0:
-        return 1.0 if (xa - curtain_x) * sb > 0.0 else 0.0
-    return 1.0 if (xb - curtain_x) * sa > 0.0 else 0.0
+        return _group_share((xa - curtain_x) * sb, crossing)
+    return _group_share((xb - curtain_x) * sa, crossing)
+
+
+@numba.njit(cache=True, inline="always")
+def _group_share(offset, crossing):
+    """How much a fluid particle ``offset`` from the curtain's plane (positive on the
+    group's own side) sees of a curtain particle group: 1 on its side, 0 on the other,
+    linear in between over a width ``crossing`` centred on the plane (a switch when 0)."""
+    if crossing <= 0.0:
+        return 1.0 if offset > 0.0 else 0.0
+    return min(1.0, max(0.0, 0.5 + offset / crossing))
 
 
 @numba.njit(cache=True, inline="always")
@@ -51,7 +65,7 @@ def row_weight(weight, a, k, weighted):
 
 
 @numba.njit(cache=True, parallel=True)
-def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius, table, weight):
+def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossing, radius, table, weight):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
     wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``; the
     last column of ``weight`` (one wider than ``table``) is 1 where a's row holds a weight
@@ -95,7 +109,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, radius,
                     dy = y[a] - y[b]
                     if dx * dx + dy * dy >= r2:
                         continue
-                    w = pair_weight(x[a], y[a], side[a], x[b], y[b], side[b], curtain_x, curtain_tip, band)
+                    w = pair_weight(x[a], y[a], side[a], x[b], y[b], side[b], curtain_x, curtain_tip, band, crossing)
                     if w > 0.0:
                         if k == max_nb:
                             overflow[a] = True

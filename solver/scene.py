@@ -137,6 +137,18 @@ class Numerics:
                   water at d_immer/d = 0.75 (draft) the cut made each face's thrust jump by
                   ~40% of rho g h_w^2/2 from one step to the next and the net force scatter
                   by 0.19 rho g d^2; with 2 the scatter is 0.1% and 0.001 rho g d^2
+    tip_crossing  width (in l0) across a curtain's plane over which water passing under the
+                  tip hands over from seeing the seaward particle group (wall and dummies)
+                  to seeing the lee group (``neighbours.pair_weight``); 0 = a switch at the
+                  plane. Water beside the faces keeps about l0 from the plane (the faces'
+                  wall particles lie l0/2 from it), so only the water under the tip feels it. With the switch, each particle of
+                  the row under the tip swapped one group of ceiling particles for the
+                  other as it crossed, the seaward face's lowest pressures fell by up to
+                  half for a step and recovered over five, and the force carried a
+                  sawtooth at the rate the row passed (l0 / U). eps 0.6, d_immer/d 0.75,
+                  l0 = d/12, t = 1.4-2.6 s: step-to-step noise of the net force 0.041 ->
+                  0.021 rho g d^2 (5.8% -> 3.1% of its tau/4 running-mean peak), raw peak
+                  over running-mean peak 1.30 -> 1.17, with 1
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
     surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
                   relaxes to the linear fit of its neighbours' (0 = off, the paper).
@@ -181,6 +193,7 @@ class Numerics:
     position_update: str = "centred"
     shifting: float = 0.2
     tip_band: float = 2.0
+    tip_crossing: float = 1.0
     dummy_layers: int = 3
     surface_filter: float = 2.0
     rate_courant: float = 0.1
@@ -197,7 +210,7 @@ class Numerics:
         base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
                     surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, position_update="centred",
                     shifting=0.0,
-                    surface_filter=0.0, tip_band=0.0, rate_courant=0.0)
+                    surface_filter=0.0, tip_band=0.0, tip_crossing=0.0, rate_courant=0.0)
         base.update(changes)
         return cls(**base)
 
@@ -233,6 +246,9 @@ class Numerics:
         if not 0.0 <= self.tip_band <= 2.0 * self.h_over_l0:
             _fail("numerics.tip_band", self.tip_band,
                   f"must lie in [0, {2.0 * self.h_over_l0:g}] (in l0: the kernel's reach)")
+        if not 0.0 <= self.tip_crossing <= 1.5:
+            _fail("numerics.tip_crossing", self.tip_crossing,
+                  "must lie in [0, 1.5] (in l0: water beside the faces keeps about l0 from the plane)")
         if not self.surface_filter >= 0.0:
             _fail("numerics.surface_filter", self.surface_filter, "must be >= 0 (0 = off; in sqrt(l0/g))")
         if not self.rate_courant >= 0.0:

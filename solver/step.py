@@ -121,7 +121,8 @@ class ISPHState:
     def _neighbours(self, x, y):
         parts = self.p_
         self.count, ok = build_neighbours(x, y, self.side, self.na, parts.curtain_x, parts.curtain_tip,
-                                          self.num.tip_band * self.l0, 2.0 * self.h, self.table, self.weight)
+                                          self.num.tip_band * self.l0, self.num.tip_crossing * self.l0, 2.0 * self.h,
+                                          self.table, self.weight)
         if not ok:
             raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
         self.fresh_table = False

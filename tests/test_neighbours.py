@@ -1,5 +1,7 @@
 """Neighbour table: the cell list finds every pair within 2h, and nothing passes through a
 curtain (paper section 5; issue #3)."""
+from dataclasses import replace
+
 import numpy as np
 
 import solver
@@ -22,8 +24,8 @@ def neighbour_pairs(scene, p, band=None):
     band = scene.numerics.tip_band * scene.spacing if band is None else band
     table = np.zeros((p.x.size, MAX_NEIGHBOURS), np.int64)
     weight = np.zeros((p.x.size, MAX_NEIGHBOURS + 1))
-    count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, band, radius, table,
-                                 weight)
+    count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, band,
+                                 scene.numerics.tip_crossing * scene.spacing, radius, table, weight)
     assert ok
     return radius, {(a, int(table[a, k])): weight[a, k] for a in range(p.n_active) for k in range(count[a])}
 
@@ -64,7 +66,36 @@ def test_no_fluid_pair_reaches_through_the_curtain_above_the_tip_band():
     # with no band, the cut is sharp at the tip
     above0, w0 = crossing_heights(p, neighbour_pairs(scene, p, band=0.0)[1]).T
     assert np.all(above0 < 0) and np.all(w0 == 1.0)
-    # and a fluid particle sees only its own face's wall particles
+    # and a fluid particle beside the curtain sees only its own face's wall particles (under
+    # the tip, the other face's within tip_crossing / 2 of the plane)
+    reach = 0.5 * scene.numerics.tip_crossing * scene.spacing * (1.0 + 1e-9)
     for a, b in neighbour_pairs(scene, p)[1]:
         if a < p.n_fluid and p.side[b] != 0:
-            assert (p.x[a] - p.curtain_x) * p.side[b] > 0
+            assert (p.x[a] - p.curtain_x) * p.side[b] > (0.0 if p.y[a] > p.curtain_tip else -reach)
+
+
+def test_water_under_the_tip_hands_over_from_one_face_to_the_other_across_the_plane():
+    """Water passing under the tip sees the seaward group of curtain particles on the
+    seaward side of the plane and the lee group beyond it, handed over linearly within
+    tip_crossing / 2 of the plane, the two shares adding to 1; a switch when 0."""
+    scene, p = curtain_particles(0.5)
+    l0 = scene.spacing
+    crossing = scene.numerics.tip_crossing * l0
+    under = np.flatnonzero((np.abs(p.x[:p.n_fluid] - p.curtain_x) < 2 * l0) & (p.y[:p.n_fluid] < p.curtain_tip))
+    x = p.x.copy()
+    x[under] = p.curtain_x + np.random.default_rng(3).uniform(-1.0, 1.0, under.size) * l0
+    moved = replace(p, x=x)
+    pairs = neighbour_pairs(scene, moved)[1]
+    tested = 0
+    for a in under:
+        offset = x[a] - p.curtain_x
+        for side in (-1, 1):
+            group = [pairs[(a, b)] for b in np.flatnonzero(p.side == side) if (a, b) in pairs]
+            expected = np.clip(0.5 + offset * side / crossing, 0.0, 1.0)
+            assert len(group) == 0 if expected == 0.0 else np.allclose(group, expected, atol=1e-12)
+            tested += 0.0 < expected < 1.0
+    assert tested > 5
+    switched = neighbour_pairs(replace(scene, numerics=replace(scene.numerics, tip_crossing=0.0)), moved)[1]
+    for (a, b), w in switched.items():
+        if a in under and p.side[b] != 0:
+            assert w == 1.0 and (x[a] - p.curtain_x) * p.side[b] > 0

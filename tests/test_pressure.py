@@ -33,8 +33,8 @@ def disordered():
     y[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
     table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
     weight = np.zeros((p.n_active, MAX_NEIGHBOURS + 1))
-    count, ok = build_neighbours(x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, num.tip_band * l0, 2 * h, table,
-                                 weight)
+    count, ok = build_neighbours(x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, num.tip_band * l0,
+                                 num.tip_crossing * l0, 2 * h, table, weight)
     assert ok
     mirrored = p.kind != FLUID
     wet = np.ones(p.size)
@@ -188,7 +188,7 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down()
     p = build_particles(scene)
     table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
     weight = np.zeros((p.n_active, MAX_NEIGHBOURS + 1))
-    count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 2 * h, table, weight)
+    count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table, weight)
     rho = np.full(p.size, num.rho0)
     density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, np.ones(p.size),
                            p.kind != FLUID, num.rho0, rho, np.zeros(p.n_active), False, p.x, p.y, rho)

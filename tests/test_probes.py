@@ -56,7 +56,7 @@ def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():
     h = 2 * L0
     table = np.zeros((n, MAX_NEIGHBOURS), np.int64)
     weight = np.zeros((n, MAX_NEIGHBOURS + 1))
-    count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, np.inf, 0.0, 2 * h, table, weight)
+    count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, np.inf, 0.0, 0.0, 2 * h, table, weight)
     assert ok
     surface = y > D - 2 * L0
     u, v = 0.3 + 2.0 * x - 1.0 * y, -0.1 + 0.5 * x + 3.0 * y          # linear flow, s^-1

@@ -48,7 +48,7 @@ SCENE_KEYS_BY_KIND = {"wall": _PLAIN_SCENE, "flume": _PLAIN_SCENE, "curtain": se
 # units of the keys a grid or summary carries (UDUNITS); keys without units are absent
 KEY_UNITS = {"depth": "m", "length": "m", "epsilon": "1", "immersion": "1", "curtain_x": "m", "crest_x": "m",
              "l0": "m", "duration": "s", "courant": "1", "h_over_l0": "1", "viscosity": "m2 s-1",
-             "surface_threshold": "1", "surface_anchor": "1", "tip_band": "1", "density_relaxation": "1",
+             "surface_threshold": "1", "surface_anchor": "1", "tip_band": "1", "tip_crossing": "1", "density_relaxation": "1",
              "ppe_tolerance": "1", "ppe_max_iterations": "1", "shifting": "1", "dummy_layers": "1", "surface_filter": "1",
              "gravity": "m s-2", "rho0": "kg m-3"}
 # the solver's field names (solver.SceneError.field) -> the study file's keys
@@ -61,6 +61,10 @@ NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 # changes nothing at C >= 0.1, where they ran; a kept run at a smaller C ran the old scheme,
 # as its record's commit says)
 LATE_NUMERICS = ("rate_courant",)
+# ... and curtain settings added after runs were kept, which do nothing without a curtain:
+# left out of the ids of the other scenes (a curtain case's id carries them, so runs of
+# the scheme before them are not taken for runs of it)
+CURTAIN_NUMERICS = ("tip_crossing",)
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
@@ -432,7 +436,8 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
             raise _scene_error(path, exc, base, grid, point) from None
         values["duration"] = head.get("duration") or default_duration(kind, scene, values["gauges"])
         numerics = {f.name: getattr(scene.numerics, f.name) for f in fields(solver.Numerics)
-                    if not (f.name in LATE_NUMERICS and getattr(scene.numerics, f.name) == f.default)}
+                    if not (f.name in LATE_NUMERICS and getattr(scene.numerics, f.name) == f.default)
+                    and not (f.name in CURTAIN_NUMERICS and kind != "curtain")}
         statepoint = {"kind": kind, "l0": scene.spacing, "length": scene.flume_length, "crest_x": scene.crest_x,
                       "numerics": numerics,
                       **{k: v for k, v in values.items() if k not in NUMERIC_KEYS and k != "fidelity"}}
