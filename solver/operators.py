@@ -83,25 +83,58 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
             rho_now[a] = s0
 
 
+# A continuous surface degree (``surface_degree`` with ramp > 0) counts a neighbour as the
+# anchor beside a particle over this interval of density above the anchor's threshold
+# (fraction of rho0), and over these distances (in l0: fully within the first, not beyond
+# the second; the third layer of a flat surface lies l0 below the second)
+ANCHOR_RAMP = 0.01
+ANCHOR_REACH = (1.5, 2.5)
+
+
 @numba.njit(cache=True)
-def free_surface(rho, n_fluid, n_active, table, count, loose, anchor, surface):
-    """Free-surface (Dirichlet) flags of the fluid particles, paper section 4.2: a particle
-    lighter than ``anchor`` is on the surface (the top two layers of a flat surface are 33%
-    and 9% light at h = 2 l0); one lighter than ``loose`` only when such a particle is among
-    its neighbours (the third layer, 0.8% light). Water deep below the surface that the flow
-    has drawn a little light (0.5-1%, beside a wall or a curtain's tip) stays unknown:
-    flagged, it would pull the pressure around it to its density's surface value for a
-    step. Boundary particles are left unflagged here."""
-    for a in range(n_active):
-        surface[a] = a < n_fluid and rho[a] < anchor
+def surface_degree(x, y, rho, n_fluid, table, count, loose, anchor, ramp, anchor_ramp, l0, degree):
+    """How much each fluid particle is a free-surface (Dirichlet) particle, paper section
+    4.2, from 0 (a PPE unknown) to 1. A particle lighter than ``anchor`` is on the surface
+    (the top two layers of a flat surface are 33% and 9% light at h = 2 l0); one lighter
+    than ``loose`` only beside such a particle, as the third layer (0.8% light) lies beside
+    the second. Water deep below the surface that the flow has drawn a little light
+    (0.5-1%, beside a wall or a curtain's tip) stays unknown: flagged, it would pull the
+    pressure around it to its density's surface value.
+
+    With ``ramp`` = 0 the degree is 0 or 1 and "beside" is anywhere within 2h. With a
+    density interval ``ramp`` > 0 it is continuous in the densities and positions, so that
+    no particle switches from one kind to the other between two steps: the product of how
+    far the particle's density lies below ``loose + ramp`` (over ``ramp``: 1 from ``loose``
+    down, as the switch; the third layer beside a wall is only 0.6% light), how far its neighbour's
+    lies below ``anchor + anchor_ramp`` (over ``anchor_ramp``) and how near that neighbour
+    is (``ANCHOR_REACH``), for the neighbour that gives the most. Boundary particles are
+    not rated here."""
+    r_near, r_far = ANCHOR_REACH[0] * l0, ANCHOR_REACH[1] * l0
     for a in range(n_fluid):
-        if surface[a] or rho[a] >= loose:
+        if rho[a] < anchor:
+            degree[a] = 1.0
             continue
+        if rho[a] >= loose + ramp:
+            degree[a] = 0.0
+            continue
+        beside = 0.0
         for k in range(count[a]):
             b = table[a, k]
-            if b < n_fluid and rho[b] < anchor:
-                surface[a] = True
-                break
+            if b >= n_fluid:
+                continue
+            if ramp == 0.0:
+                if rho[b] < anchor:
+                    beside = 1.0
+                    break
+                continue
+            light = min(1.0, (anchor + anchor_ramp - rho[b]) / anchor_ramp)
+            if light <= 0.0:
+                continue
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            near = min(1.0, max(0.0, (r_far - math.sqrt(dx * dx + dy * dy)) / (r_far - r_near)))
+            beside = max(beside, light * near)
+        degree[a] = beside if ramp == 0.0 else beside * min(1.0, (loose + ramp - rho[a]) / ramp)
 
 
 @numba.njit(cache=True)

@@ -138,6 +138,17 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     return indptr, indices, data, bc
 
 
+def surface_penalty(indptr, data, bc, rows, degree, target):
+    """Pull the unknowns ``rows`` of surface degree 0 < s < 1 (``operators.surface_degree``)
+    towards their surface pressure ``target``: row i gains s/(1 - s) D_i (P_i - target), D_i
+    its diagonal, so that it is an unknown at s = 0 and all but a Dirichlet node as s nears
+    1. Only the diagonal grows: the matrix stays symmetric positive definite."""
+    at = indptr[rows]
+    pull = data[at] * degree / (1.0 - degree)
+    data[at] += pull
+    bc[rows] += pull * target
+
+
 @numba.njit(cache=True)
 def _block_bounds(n, blocks):
     """Row ranges [bounds[k], bounds[k+1]) of the preconditioner's diagonal blocks."""

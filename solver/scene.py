@@ -104,6 +104,21 @@ class Numerics:
                   up to 1.2 rho g d^2 on the wall (eps = 0.3, d = 1 m, paper fidelity). With
                   the anchor the curtain's step-to-step noise fell from 0.127 to 0.027
                   rho g d^2 (eps = 0.3, d_immer/d = 0.75, draft)
+    surface_ramp  density interval (fraction of rho0) above (1 - surface_threshold) over
+                  which a particle beside a surface particle goes from a PPE unknown to a
+                  Dirichlet one, pulled towards its surface pressure in between
+                  (``operators.surface_degree``, ``pressure.surface_penalty``); its
+                  neighbour's lightness and distance count continuously too. 0 = the
+                  paper's switch. Switching, a particle near a face that the flow drew
+                  0.5% light became a Dirichlet node at its density's surface value
+                  (beside a curtain, 4-5 l0 below the run-up's top and 0.1-0.2 rho g d
+                  below its solved pressure) and the face's whole column of pressures
+                  jumped with it. eps 0.6, d_immer/d 0.75, d/12, t = 1.4-2.6 s: noise of the
+                  net force 0.021 -> 0.011 rho g d^2 (3.1% -> 1.6% of its running-mean
+                  peak), raw/running-mean peak 1.17 -> 1.09, with 0.002 (a ramp below the
+                  threshold instead left the third layer beside a wall, 0.6% light, half
+                  an unknown, and still water beside a curtain lost 2% of each face's
+                  thrust)
     surface_pressure  "zero" (paper) or "hydrostatic": rho0 g times the particle's depth
                   below a flat surface of the same density; P = 0 on the two flagged
                   layers would put the surface ~1.5 l0 too deep
@@ -183,6 +198,7 @@ class Numerics:
     viscosity: float = 1.0e-6
     surface_threshold: float = 0.005
     surface_anchor: float = 0.05
+    surface_ramp: float = 0.002
     source: str = "mixed"
     density_relaxation: float = 0.3
     ppe_tolerance: float = 1.0e-5
@@ -208,7 +224,7 @@ class Numerics:
         a sharp cut between the curtain's faces at its tip, every step's corrections once per
         step."""
         base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
-                    surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, position_update="centred",
+                    surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, surface_ramp=0.0, position_update="centred",
                     shifting=0.0,
                     surface_filter=0.0, tip_band=0.0, tip_crossing=0.0, rate_courant=0.0)
         base.update(changes)
@@ -225,6 +241,8 @@ class Numerics:
             _fail("numerics.surface_threshold", self.surface_threshold, "must lie in (0, 0.5) (paper: 0.01)")
         if not 0.0 < self.surface_anchor < 0.5:
             _fail("numerics.surface_anchor", self.surface_anchor, "must lie in (0, 0.5) (paper: the threshold)")
+        if not 0.0 <= self.surface_ramp <= 0.02:
+            _fail("numerics.surface_ramp", self.surface_ramp, "must lie in [0, 0.02] (fraction of rho0; 0 = a switch)")
         if self.source not in ("density", "mixed"):
             _fail("numerics.source", self.source, 'must be "density" (paper) or "mixed"')
         if not 0.0 <= self.density_relaxation <= 1.0:

@@ -8,14 +8,15 @@ import numpy as np
 
 from .kernel import kernel_w
 from .neighbours import build_neighbours
-from .operators import (corrector, density_and_divergence, filter_surface_velocity, free_surface, predictor,
-                        pressure_gradient, shift_particles, wall_pressure, wall_wetness)
+from .operators import (ANCHOR_RAMP, corrector, density_and_divergence, filter_surface_velocity, predictor,
+                        pressure_gradient, shift_particles, surface_degree, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
-from .pressure import assemble_ppe, coarse_aggregates, solve_pcg
+from .pressure import assemble_ppe, coarse_aggregates, solve_pcg, surface_penalty
 from .scene import Numerics
 
 MAX_NEIGHBOURS = 160
 RESORT_EVERY = 20  # steps between cell-order sorts of the fluid particles
+DIRICHLET_DEGREE = 0.99  # a surface degree from which a particle is a Dirichlet node (its pull would be 99 D)
 
 
 class BlowUp(RuntimeError):
@@ -90,6 +91,7 @@ class ISPHState:
         self.weight = np.zeros((self.na, MAX_NEIGHBOURS + 1))
         self.count = np.zeros(self.na, np.int64)
         self.surface = np.zeros(self.na, bool)
+        self.degree = np.zeros(self.nf)
         self.dummies = np.flatnonzero(self.kind == DUMMY)
         self.gx = np.zeros(self.nf)
         self.gy = np.full(self.nf, -numerics.gravity)  # grad P / rho0 of the step before: hydrostatic
@@ -152,8 +154,10 @@ class ISPHState:
                                self.wet, self.mirrored, num.rho0, self.rho, self.div, mixed, self.x, self.y,
                                self.rho_now)
         rho_a = self.rho[:na]
-        free_surface(self.rho, nf, na, self.table, self.count, (1.0 - num.surface_threshold) * num.rho0,
-                     (1.0 - max(num.surface_anchor, num.surface_threshold)) * num.rho0, self.surface)
+        surface_degree(self.xs, self.ys, self.rho, nf, self.table, self.count, (1.0 - num.surface_threshold) * num.rho0,
+                       (1.0 - max(num.surface_anchor, num.surface_threshold)) * num.rho0, num.surface_ramp * num.rho0,
+                       ANCHOR_RAMP * num.rho0, self.l0, self.degree)
+        self.surface[:nf] = self.degree >= DIRICHLET_DEGREE
         if paper_walls:
             self.surface[nf:] = rho_a[nf:] < (1.0 - num.surface_threshold) * num.rho0
         else:
@@ -171,6 +175,10 @@ class ISPHState:
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, unknown, interior.size, p,
             neumann, tangent)
+        pulled = np.flatnonzero((self.degree > 0.0) & (self.degree < DIRICHLET_DEGREE))
+        if pulled.size:
+            surface_penalty(indptr, data, bc, unknown[pulled], self.degree[pulled],
+                            self.surface_layer.pressure(rho_a[pulled]))
         m_i, rho_i = self.m[interior], (self.rho_now if mixed else self.rho)[interior]
         relaxation = num.density_relaxation * (rate if mixed else 1.0)  # Eq. (10) itself is not a relaxation
         rhs = relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc

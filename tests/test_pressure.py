@@ -10,7 +10,7 @@ import scipy.sparse.linalg as spla
 
 import solver
 from solver.neighbours import build_neighbours
-from solver.operators import density_and_divergence, free_surface, pressure_gradient
+from solver.operators import ANCHOR_RAMP, density_and_divergence, pressure_gradient, surface_degree
 from solver.particles import FLUID, build_particles
 from solver.pressure import assemble_ppe, coarse_aggregates, solve_pcg
 from solver.step import MAX_NEIGHBOURS
@@ -178,10 +178,12 @@ def test_curtain_walls_hold_back_only_the_water_they_bound(disordered):
     assert np.all(gx[beside] > 0.05 * stop)
 
 
-def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down():
-    """operators.free_surface: on a still lattice the top three layers are Dirichlet
+@pytest.mark.parametrize("ramp", [0.0, 0.002])
+def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down(ramp):
+    """operators.surface_degree: on a still lattice the top three layers are Dirichlet
     particles (33%, 9% and 0.8% light); a particle deep down drawn 1% light stays an
-    unknown, as the density test alone (surface_anchor = surface_threshold) would not."""
+    unknown, as the density test alone (surface_anchor = surface_threshold) would not;
+    with a ramp as with the switch."""
     scene = solver.Scene(depth=D, wave=None, length=1.0, fidelity="draft")
     num, l0 = scene.numerics, scene.spacing
     h = num.h_over_l0 * l0
@@ -193,14 +195,49 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down()
     density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, np.ones(p.size),
                            p.kind != FLUID, num.rho0, rho, np.zeros(p.n_active), False, p.x, p.y, rho)
     loose, anchor = (1 - num.surface_threshold) * num.rho0, (1 - num.surface_anchor) * num.rho0
-    flags = np.zeros(p.n_active, bool)
-    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, flags)
+    degree = np.zeros(p.n_fluid)
+
+    def flags(anchor_level):
+        surface_degree(p.x, p.y, rho, p.n_fluid, table, count, loose, anchor_level, ramp * num.rho0,
+                       ANCHOR_RAMP * num.rho0, l0, degree)
+        return degree
     fluid_y = p.y[:p.n_fluid]
-    np.testing.assert_array_equal(flags[:p.n_fluid], fluid_y > D - 3 * l0)
-    assert not flags[p.n_fluid:].any()
+    np.testing.assert_array_equal(flags(anchor), np.where(fluid_y > D - 3 * l0, 1.0, 0.0))
     deep = int(np.argmin(np.abs(p.x[:p.n_fluid] - 0.5) + np.abs(fluid_y - 0.3 * D)))
     rho[deep] = 0.99 * num.rho0
-    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, anchor, flags)
-    assert not flags[deep]
-    free_surface(rho, p.n_fluid, p.n_active, table, count, loose, loose, flags)
-    assert flags[deep]
+    assert flags(anchor)[deep] == 0.0
+    assert flags(loose)[deep] == 1.0
+
+
+def test_a_particle_becomes_a_surface_particle_by_degrees_with_its_density():
+    """With a ramp the surface degree of a third-layer particle follows its density
+    linearly from 0 a ramp above (1 - surface_threshold) rho0 to 1 at it, where the switch
+    jumps from 0 to 1; and it fades as its light neighbour moves away."""
+    scene = solver.Scene(depth=D, wave=None, length=1.0, fidelity="draft")
+    num, l0 = scene.numerics, scene.spacing
+    p = build_particles(scene)
+    h = num.h_over_l0 * l0
+    table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
+    weight = np.zeros((p.n_active, MAX_NEIGHBOURS + 1))
+    count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table, weight)
+    fluid_y = p.y[:p.n_fluid]
+    third = int(np.argmin(np.abs(p.x[:p.n_fluid] - 0.5) + np.abs(fluid_y - (D - 2.5 * l0))))
+    loose, anchor = (1 - num.surface_threshold) * num.rho0, (1 - num.surface_anchor) * num.rho0
+    ramp = num.surface_ramp * num.rho0
+    degree = np.zeros(p.n_fluid)
+    rho = np.full(p.size, num.rho0)
+    rho[:p.n_fluid][fluid_y > D - 2 * l0] = 0.9 * num.rho0          # the two top layers: anchors
+    for step_ramp in (ramp, 0.0):
+        for frac in (-0.5, 0.25, 0.5, 0.75, 1.5):
+            rho[third] = loose + ramp - frac * ramp
+            surface_degree(p.x, p.y, rho, p.n_fluid, table, count, loose, anchor, step_ramp, ANCHOR_RAMP * num.rho0,
+                           l0, degree)
+            want = min(1.0, max(0.0, frac)) if step_ramp > 0.0 else float(frac > 1.0)
+            assert degree[third] == pytest.approx(want, abs=1e-9)
+    # its neighbours above drift away: 1.5 l0 still counts fully, 2 l0 half, 2.5 l0 not at all
+    rho[third] = loose - ramp
+    for lift, expected in ((0.5, 1.0), (1.0, 0.5), (1.5, 0.0)):
+        y = p.y.copy()
+        y[:p.n_fluid][fluid_y > D - 2 * l0] += lift * l0
+        surface_degree(p.x, y, rho, p.n_fluid, table, count, loose, anchor, ramp, ANCHOR_RAMP * num.rho0, l0, degree)
+        assert degree[third] == pytest.approx(expected, abs=1e-9)
