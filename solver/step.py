@@ -120,6 +120,12 @@ class ISPHState:
         for arr in (self.x, self.y, self.u, self.v, self.p, self.m, self.rho, self.gx, self.gy):
             arr[:nf] = arr[:nf][order]
 
+    def _surface_pressure(self, rho):
+        """The pressure of a free-surface particle of density ``rho`` (``Numerics.surface_pressure``)."""
+        if self.num.surface_pressure == "hydrostatic":
+            return self.surface_layer.pressure(rho)
+        return np.zeros_like(rho)
+
     def _neighbours(self, x, y):
         parts = self.p_
         self.count, ok = build_neighbours(x, y, self.side, self.na, parts.curtain_x, parts.curtain_tip,
@@ -168,9 +174,8 @@ class ISPHState:
 
         p = self.p
         p[:na] = np.where(self.surface, 0.0, p[:na])
-        if num.surface_pressure == "hydrostatic":
-            fluid_surface = np.flatnonzero(self.surface[:nf])
-            p[fluid_surface] = self.surface_layer.pressure(rho_a[fluid_surface])
+        fluid_surface = np.flatnonzero(self.surface[:nf])
+        p[fluid_surface] = self._surface_pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, unknown, interior.size, p,
@@ -178,7 +183,7 @@ class ISPHState:
         pulled = np.flatnonzero((self.degree > 0.0) & (self.degree < DIRICHLET_DEGREE))
         if pulled.size:
             surface_penalty(indptr, data, bc, unknown[pulled], self.degree[pulled],
-                            self.surface_layer.pressure(rho_a[pulled]))
+                            self._surface_pressure(rho_a[pulled]))
         m_i, rho_i = self.m[interior], (self.rho_now if mixed else self.rho)[interior]
         relaxation = num.density_relaxation * (rate if mixed else 1.0)  # Eq. (10) itself is not a relaxation
         rhs = relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
