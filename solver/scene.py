@@ -156,14 +156,15 @@ class Numerics:
                   tip hands over from seeing the seaward particle group (wall and dummies)
                   to seeing the lee group (``neighbours.pair_weight``); 0 = a switch at the
                   plane. Water beside the faces keeps about l0 from the plane (the faces'
-                  wall particles lie l0/2 from it), so only the water under the tip feels it. With the switch, each particle of
-                  the row under the tip swapped one group of ceiling particles for the
-                  other as it crossed, the seaward face's lowest pressures fell by up to
-                  half for a step and recovered over five, and the force carried a
-                  sawtooth at the rate the row passed (l0 / U). eps 0.6, d_immer/d 0.75,
-                  l0 = d/12, t = 1.4-2.6 s: step-to-step noise of the net force 0.041 ->
-                  0.021 rho g d^2 (5.8% -> 3.1% of its tau/4 running-mean peak), raw peak
-                  over running-mean peak 1.30 -> 1.17, with 1
+                  wall particles lie l0/2 from it), so only the water under the tip
+                  feels it. With the switch, each particle of the row under the tip
+                  swapped one group of ceiling particles for the other as it crossed, the
+                  seaward face's lowest pressures fell by up to half for a step and
+                  recovered over five, and the force carried a sawtooth at the rate the
+                  row passed (l0 / U). eps 0.6, d_immer/d 0.75, l0 = d/12, t = 1.4-2.6 s:
+                  step-to-step noise of the net force 0.041 -> 0.021 rho g d^2 (5.8% ->
+                  3.1% of its tau/4 running-mean peak), raw peak over running-mean peak
+                  1.30 -> 1.17, with 1
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
     surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
                   relaxes to the linear fit of its neighbours' (0 = off, the paper).
@@ -224,8 +225,8 @@ class Numerics:
         a sharp cut between the curtain's faces at its tip, every step's corrections once per
         step."""
         base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
-                    surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, surface_ramp=0.0, position_update="centred",
-                    shifting=0.0,
+                    surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, surface_ramp=0.0,
+                    position_update="centred", shifting=0.0,
                     surface_filter=0.0, tip_band=0.0, tip_crossing=0.0, rate_courant=0.0)
         base.update(changes)
         return cls(**base)

@@ -3,7 +3,8 @@
 CI runs these at draft fidelity (l0 = d/12) on shortened flumes; the paper-fidelity
 figures come from benchmarks/validate.py. Measured, eps = 0.3 over 20 d: celerity +0.4%
 and crest -3.0% at draft (d/10 when written: -0.3%, -4.1%), +0.3% and -0.2% at paper
-fidelity; run-up at eps = 0.1 +0.4% of Su & Mirie (1980) at draft (d/10: -1.4%). The
+fidelity; run-up at eps = 0.1 -1.4% of Su & Mirie (1980) at draft (+0.4% before the free surface by
+degrees, 207d083; d/10: -1.4%). The
 run-up (0.2 d) is a few spacings: the waterline is the highest particle touching the wall
 plus its depth below the surface
 read from its density (+14% at draft and +2% to +8% at paper fidelity, by the flume's
@@ -59,7 +60,7 @@ def test_wall_run_up_and_crest_attachment_at_small_amplitude():
     eps = 0.1
     r = wall_case(eps)
     m = wall_metrics(r.time, r.runup, r.eta[1:])
-    assert m.runup_max / D == pytest.approx(su_mirie_runup(eps), rel=0.05)   # draft: +0.4% measured
+    assert m.runup_max / D == pytest.approx(su_mirie_runup(eps), rel=0.05)   # draft: -1.4% measured
     assert m.t_attach < m.t_runup_max < m.t_detach
     assert m.eta_attach < m.runup_max and m.eta_detach < m.runup_max
     f = r.force / (1000 * G * D**2)
@@ -71,8 +72,9 @@ def test_wall_run_up_and_crest_attachment_at_small_amplitude():
 
 def test_large_wave_runs_up_the_wall_as_a_thin_sheet():
     """eps = 0.6: the run-up sheet is a few particles thick; the flow-following wall
-    condition and the surface filter let it climb (-4.9% of Su & Mirie at draft, -5.7% at d/10 when written;
-    -16% with a hydrostatic wall tangent, -25% with a plain Shepard filter)."""
+    condition and the surface filter let it climb (-8.5% of Su & Mirie at draft, -4.9%
+    before the free surface by degrees, -5.7% at d/10 when written; -16% with a
+    hydrostatic wall tangent, -25% with a plain Shepard filter)."""
     eps = 0.6
     r = wall_case(eps)
     m = wall_metrics(r.time, r.runup, r.eta[1:])
