@@ -114,8 +114,8 @@ class Numerics:
                   (beside a curtain, 4-5 l0 below the run-up's top and 0.1-0.2 rho g d
                   below its solved pressure) and the face's whole column of pressures
                   jumped with it. eps 0.6, d_immer/d 0.75, d/12, t = 1.4-2.6 s: noise of the
-                  net force 0.021 -> 0.011 rho g d^2 (3.1% -> 1.6% of its running-mean
-                  peak), raw/running-mean peak 1.17 -> 1.09, with 0.002 (a ramp below the
+                  net force 0.021 -> 0.011 rho g d^2 (3.2% -> 1.7% of its running-mean
+                  peak), raw/running-mean peak 1.17 -> 1.11, with 0.002 (a ramp below the
                   threshold instead left the third layer beside a wall, 0.6% light, half
                   an unknown, and still water beside a curtain lost 2% of each face's
                   thrust)
@@ -163,8 +163,8 @@ class Numerics:
                   recovered over five, and the force carried a sawtooth at the rate the
                   row passed (l0 / U). eps 0.6, d_immer/d 0.75, l0 = d/12, t = 1.4-2.6 s:
                   step-to-step noise of the net force 0.041 -> 0.021 rho g d^2 (5.8% ->
-                  3.1% of its tau/4 running-mean peak), raw peak over running-mean peak
-                  1.30 -> 1.17, with 1
+                  3.2% of its tau/4 running-mean peak), raw peak over running-mean peak
+                  1.30 -> 1.17, with 1 (``benchmarks/face_loads.py``)
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
     surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
                   relaxes to the linear fit of its neighbours' (0 = off, the paper).
