@@ -105,9 +105,9 @@ def surface_degree(x, y, rho, n_fluid, table, count, loose, anchor, ramp, anchor
     density interval ``ramp`` > 0 it is continuous in the densities and positions, so that
     no particle switches from one kind to the other between two steps: the product of how
     far the particle's density lies below ``loose + ramp`` (over ``ramp``: 1 from ``loose``
-    down, as the switch; the third layer beside a wall is only 0.6% light), how far its neighbour's
-    lies below ``anchor + anchor_ramp`` (over ``anchor_ramp``) and how near that neighbour
-    is (``ANCHOR_REACH``), for the neighbour that gives the most. Boundary particles are
+    down, as the switch; the third layer beside a wall is only 0.6% light), how far its
+    neighbour's lies below ``anchor + anchor_ramp`` (over ``anchor_ramp``) and how near
+    that neighbour is (``ANCHOR_REACH``), for the neighbour that gives the most. Boundary particles are
     not rated here."""
     r_near, r_far = ANCHOR_REACH[0] * l0, ANCHOR_REACH[1] * l0
     for a in range(n_fluid):

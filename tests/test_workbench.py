@@ -28,6 +28,21 @@ def test_case_ids_are_stable_and_float_normalised():
     assert a != case_id({"epsilon": 0.31, "l0": 0.01})
 
 
+@pytest.mark.parametrize("scene, setting, moves", [
+    ('wall', 'tip_crossing = 0.5', False),      # a curtain-only setting: no curtain, same case
+    ('curtain', 'tip_crossing = 0.5', True),
+    ('wall', 'surface_ramp = 0.001', True),
+])
+def test_a_case_id_moves_with_the_settings_that_act_on_its_scene(tmp_path, scene, setting, moves):
+    ids = []
+    for numerics in ("", setting):
+        path = tmp_path / f"s{len(ids)}.toml"
+        fixed = "depth = 0.2\nepsilon = 0.3\n" + ("immersion = 0.5\n" if scene == "curtain" else "")
+        path.write_text(f'[study]\nname = "s"\nscene = "{scene}"\n[scene]\n{fixed}[numerics]\n{numerics}\n')
+        ids.append(load_study(str(path)).cases[0].case_id)
+    assert (ids[0] != ids[1]) == moves
+
+
 def test_the_shipped_studies_expand_to_the_papers_grids():
     curtain = load_study("curtain_sweep")
     assert len(curtain.cases) == 8

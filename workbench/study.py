@@ -48,9 +48,9 @@ SCENE_KEYS_BY_KIND = {"wall": _PLAIN_SCENE, "flume": _PLAIN_SCENE, "curtain": se
 # units of the keys a grid or summary carries (UDUNITS); keys without units are absent
 KEY_UNITS = {"depth": "m", "length": "m", "epsilon": "1", "immersion": "1", "curtain_x": "m", "crest_x": "m",
              "l0": "m", "duration": "s", "courant": "1", "h_over_l0": "1", "viscosity": "m2 s-1",
-             "surface_threshold": "1", "surface_anchor": "1", "surface_ramp": "1", "tip_band": "1", "tip_crossing": "1", "density_relaxation": "1",
-             "ppe_tolerance": "1", "ppe_max_iterations": "1", "shifting": "1", "dummy_layers": "1", "surface_filter": "1",
-             "gravity": "m s-2", "rho0": "kg m-3"}
+             "surface_threshold": "1", "surface_anchor": "1", "surface_ramp": "1", "tip_band": "1", "tip_crossing": "1",
+             "density_relaxation": "1", "ppe_tolerance": "1", "ppe_max_iterations": "1", "shifting": "1",
+             "dummy_layers": "1", "surface_filter": "1", "rate_courant": "1", "gravity": "m s-2", "rho0": "kg m-3"}
 # the solver's field names (solver.SceneError.field) -> the study file's keys
 FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "structure.immersion": "immersion",
               "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth", "length": "length", "l0": "l0",
