@@ -21,6 +21,7 @@ import solver
 from solver.particles import LEE_FACE, SEAWARD_FACE, build_particles
 from solver.step import ISPHState
 from workbench.analysis import running_mean
+from workbench.study import numerics_changes
 
 D, G, RHO = 0.2, 9.81, 1000.0
 
@@ -57,11 +58,7 @@ def main():
     ap.add_argument("--end", type=float, default=2.6, help="s")
     ap.add_argument("changes", nargs="*", help="Numerics changes, key=value")
     args = ap.parse_args()
-    base = solver.Numerics()
-    changes = {}
-    for item in args.changes:
-        key, value = item.split("=", 1)
-        changes[key] = type(getattr(base, key))(value)
+    changes = numerics_changes(args.changes)
     t, sea, lee = face_loads(args.l0_fraction, args.epsilon, args.immersion, args.start, args.end, changes)
     unit = RHO * G * D * D
     sea, lee = sea / unit, lee / unit

@@ -22,6 +22,7 @@ import solver
 from solver.particles import build_particles
 from solver.step import ISPHState
 from solver.waves import exact_solitary_wave
+from workbench.study import numerics_changes
 
 
 def lee_water(s):
@@ -73,11 +74,7 @@ def main():
     ap.add_argument("--courants", default="0.2,0.05", help="the two continuations' Courant numbers")
     ap.add_argument("changes", nargs="*", help="Numerics changes for the continuations, key=value")
     args = ap.parse_args()
-    base = solver.Numerics()
-    changes = {}
-    for item in args.changes:
-        key, value = item.split("=", 1)
-        changes[key] = type(getattr(base, key))(value)
+    changes = numerics_changes(args.changes)
     state, t = state_before_arrival(args.l0_fraction)
     print(f"curtain scene, l0 = d/{args.l0_fraction:g}, eps 0.3, d_immer/d 0.75: state at t = {t:.3f} s "
           f"({state.steps} steps at C 0.1); changes {changes or 'none'}")

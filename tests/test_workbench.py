@@ -13,7 +13,7 @@ import xarray as xr
 from workbench import store
 from workbench.cli import main
 from workbench.runner import run_study
-from workbench.study import StudyError, case_id, estimate_cost, load_studies, load_study
+from workbench.study import StudyError, case_id, estimate_cost, load_studies, load_study, numerics_changes
 
 from conftest import flume_study
 
@@ -41,6 +41,14 @@ def test_a_case_id_moves_with_the_settings_that_act_on_its_scene(tmp_path, scene
         path.write_text(f'[study]\nname = "s"\nscene = "{scene}"\n[scene]\n{fixed}[numerics]\n{numerics}\n')
         ids.append(load_study(str(path)).cases[0].case_id)
     assert (ids[0] != ids[1]) == moves
+
+
+def test_numerics_changes_from_the_command_line_are_typed_and_checked():
+    assert numerics_changes(["tip_crossing=0", "dummy_layers=4", "source=density"]) == {
+        "tip_crossing": 0.0, "dummy_layers": 4, "source": "density"}
+    for bad in ("tip_crossings=0", "tip_crossing"):
+        with pytest.raises(StudyError, match="expected key=value"):
+            numerics_changes([bad])
 
 
 def test_the_shipped_studies_expand_to_the_papers_grids():

@@ -227,6 +227,18 @@ def _numeric_type(key):
     return {"float": float, "int": int, "str": str}.get(t, t) if isinstance(t, str) else t
 
 
+def numerics_changes(pairs) -> dict:
+    """``solver.Numerics`` settings from ``key=value`` strings (a benchmark's command line),
+    each value of its field's type."""
+    changes = {}
+    for item in pairs:
+        key, _, value = item.partition("=")
+        if key not in NUMERIC_KEYS or not value:
+            raise StudyError(f"{item!r}: expected key=value with key one of {', '.join(sorted(NUMERIC_KEYS))}")
+        changes[key] = _numeric_type(key)(value)
+    return changes
+
+
 def resolve(name_or_path: str) -> Path:
     """A study name (file in studies/) or a path to a TOML file anywhere."""
     p = Path(name_or_path)
