@@ -254,6 +254,29 @@ def test_a_suite_holds_studies_of_different_scenes_and_counts_a_shared_case_once
     assert "is a suite of 3 studies; name one of them: trade-wall" in capsys.readouterr().err
 
 
+def test_status_of_a_suite_part_replays_the_fidelity_it_ran_at_and_no_other_parts(tmp_path, capsys):
+    p = tmp_path / "edges.toml"
+    p.write_text(SUITE + """[part.deep.study]
+scene = "curtain"
+fidelity = "paper"
+[part.deep.scene]
+epsilon = 0.3
+immersion = 0.9
+""")   # 0.9 leaves one particle under the tip at draft: refused there, not at paper
+    ws = tmp_path / "ws"
+    again, = load_studies(str(p), parts=["again"])          # its own fidelity, draft (with an l0)
+    curtain, = load_studies(str(p), "paper", parts=["curtain"])  # run as --fidelity paper
+    for study in (again, curtain):
+        store.save_study(ws, study)
+    with pytest.raises(StudyError, match=r"\[part.deep\].*fewer than 2 particles"):
+        load_studies(str(p), "draft")
+    assert main(["status", "trade-again", "--workspace", str(ws)]) == 0
+    assert again.cases[0].case_id in capsys.readouterr().out
+    assert main(["status", "trade-curtain", "--workspace", str(ws)]) == 0
+    out = capsys.readouterr().out
+    assert all(c.case_id in out for c in curtain.cases) and " 0.010 " in out  # l0 = d/20, not draft's d/12
+
+
 def test_help_explains_every_verb_with_an_example(capsys):
     with pytest.raises(SystemExit):
         main(["--help"])

@@ -89,12 +89,18 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _stored_study(root: Path, name: str, fidelity: str | None):
-    """The study as last run in the workspace (its saved file), else the study file."""
+    """The study as last run in the workspace (its saved file, at the fidelity it ran at
+    unless ``fidelity`` says otherwise), else the study file. Of a suite, only the saved
+    part is parsed; the run's fidelity is an override only where it differs from the
+    part's own (a suite's parts each keep theirs when the run named none)."""
     saved = store.saved_study(root, Path(name).stem if name.endswith(".toml") else name)
-    if saved is not None:
-        studies = parse_studies(saved["text"], root / saved["name"] / "study.json", fidelity or saved["fidelity"])
-        return next(s for s in studies if s.part == saved.get("part"))
-    return load_study(name, fidelity)
+    if saved is None:
+        return load_study(name, fidelity)
+    path, parts = root / saved["name"] / "study.json", [saved["part"]] if saved.get("part") else None
+    study = parse_studies(saved["text"], path, fidelity, parts)[0]
+    if fidelity is None and study.fidelity != saved["fidelity"]:
+        study = parse_studies(saved["text"], path, saved["fidelity"], parts)[0]
+    return study
 
 
 def _dry_run(root, study, retry_failed, counted: set) -> float:

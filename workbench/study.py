@@ -304,22 +304,17 @@ def load_studies(name_or_path: str, fidelity: str | None = None, parts: list | N
     a study file's content ([part.NAME.study], [part.NAME.scene], ...), run and stored as
     the study SUITE-NAME."""
     path = resolve(name_or_path)
-    studies = parse_studies(path.read_text(), path, fidelity)
-    if not parts:
-        return studies
-    if studies[0].part is None:
-        raise StudyError(f"--part {parts[0]}: {name_or_path} is a study, not a suite; drop --part")
-    known = [s.part for s in studies]
-    for part in parts:
-        if part not in known:
-            raise StudyError(f"--part {part}: {name_or_path} has no such part; its parts: {', '.join(known)}")
-    return [s for s in studies if s.part in parts]
+    return parse_studies(path.read_text(), path, fidelity, parts)
 
 
-def parse_studies(text: str, path, fidelity: str | None = None) -> list[Study]:
-    """``load_studies`` on the TOML ``text`` (``path`` names it in errors)."""
+def parse_studies(text: str, path, fidelity: str | None = None, parts: list | None = None) -> list[Study]:
+    """``load_studies`` on the TOML ``text`` (``path`` names it in errors). Only the parts
+    named in ``parts`` are parsed, so that a fidelity one part cannot take (a curtain too
+    deep for draft) does not refuse the others."""
     doc = _toml(text, path)
     if "suite" not in doc:
+        if parts:
+            raise StudyError(f"--part {parts[0]}: {path} is a study, not a suite; drop --part")
         return [parse_doc(doc, text, path, fidelity)]
     unknown = set(doc) - {"suite", "part"}
     if unknown:
@@ -329,12 +324,17 @@ def parse_studies(text: str, path, fidelity: str | None = None) -> list[Study]:
         if k not in SUITE_KEYS:
             raise StudyError(f"{path}: [suite] unknown key {k!r}; allowed: {', '.join(sorted(SUITE_KEYS))}")
     head = {k: _check_type(path, "suite", k, v, SUITE_KEYS[k]) for k, v in head.items()}
-    parts = doc.get("part", {})
+    wanted, parts = parts, doc.get("part", {})
     if not parts:
         raise StudyError(f"{path}: a suite needs at least one [part.NAME] study")
+    for part in wanted or ():
+        if part not in parts:
+            raise StudyError(f"--part {part}: {path} has no such part; its parts: {', '.join(parts)}")
     name = head.get("name", Path(str(path)).stem)
     studies = []
     for part, body in parts.items():
+        if wanted and part not in wanted:
+            continue
         if not isinstance(body, dict):
             raise StudyError(f"{path}: part.{part} = {body!r}: expected a table of study sections")
         body = {k: dict(v) if isinstance(v, dict) else v for k, v in body.items()}
