@@ -97,6 +97,19 @@ name = "conv"
 """ + SCENE.replace("[part.{part}.scene]", "[scene]") + "l0 = 0.025\n"
 
 
+def test_a_curtain_flume_of_another_length_is_a_knob_not_a_rung_of_the_ladder():
+    from types import SimpleNamespace
+
+    from workbench.study import load_studies
+    from workbench.trade import knobs
+
+    lee, = load_studies("resolution_tradeoff", parts=["curtain_lee"])
+    labels = {c.case.values["length"]: knobs(c) for c in (SimpleNamespace(case=k) for k in lee.cases)}
+    assert labels[10.0] == {} and labels[7.2] == {"length": 7.2}       # the paper's 10 m is the ladder's
+    wall, = load_studies("resolution_tradeoff", parts=["wall_ladder"])
+    assert all(knobs(SimpleNamespace(case=c)) == {} for c in wall.cases)  # sized by the scene: no length
+
+
 def test_converge_refines_until_the_error_bar_is_within_the_tolerance(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "conv.toml").write_text(CONVERGE_STUDY)

@@ -3,7 +3,7 @@ reference there is, beside what the case cost.
 
 Cases are grouped by their scene (kind, depth, eps, d_immer/d as modelled). In a group, the cases
 whose numerics are all default form its ladder of spacings; the others (a Courant number,
-a smoothing length, a PPE tolerance) are its knobs. Each metric's reference is exact theory
+a smoothing length, a PPE tolerance, a flume's length) are its knobs. Each metric's reference is exact theory
 where there is one (a solitary wave's celerity, and its crest, which must not fall over a
 flat bed) and otherwise the Richardson estimate of the group's ladder
 (``convergence.richardson``), or, where the ladder shows no order of convergence, its
@@ -23,11 +23,11 @@ import solver
 
 from .convergence import Convergence, richardson
 from .references import exact_froude, runup_su_mirie
-from .study import OVERHEAD, step_cost_us
+from .study import OVERHEAD, PAPER_CURTAIN, step_cost_us
 from .tables import scaled
 
 NUMERIC_DEFAULTS = {f.name: f.default for f in fields(solver.Numerics)}
-KNOB_NAMES = {"courant": "C", "h_over_l0": "h/l0", "ppe_tolerance": "tol"}
+KNOB_NAMES = {"courant": "C", "h_over_l0": "h/l0", "ppe_tolerance": "tol", "length": "L/m"}
 
 
 @dataclass(frozen=True)
@@ -82,9 +82,14 @@ def group_label(key: tuple) -> str:
 
 
 def knobs(case) -> dict:
-    """The numerics of a case that differ from ``solver.Numerics``' defaults."""
+    """The numerics of a case that differ from ``solver.Numerics``' defaults, and its
+    flume's length where it differs from the scene's default (the paper's 10 m for a
+    curtain; sized from the wave and the structure for the others)."""
     v = case.case.values
-    return {k: v[k] for k in NUMERIC_DEFAULTS if k in v and v[k] != NUMERIC_DEFAULTS[k]}
+    out = {k: v[k] for k in NUMERIC_DEFAULTS if k in v and v[k] != NUMERIC_DEFAULTS[k]}
+    if "length" in v and v["length"] != (PAPER_CURTAIN["length"] if case.case.kind == "curtain" else None):
+        out["length"] = v["length"]
+    return out
 
 
 def core_seconds(case) -> float:
