@@ -21,6 +21,14 @@ hand-over is linear over ``crossing`` (``Numerics.tip_crossing``).
 import numba
 import numpy as np
 
+MAX_NEIGHBOURS = 160
+
+
+def neighbour_table(n_rows):
+    """Empty (table, weight) for ``build_neighbours``: int32 indices (half the bytes of
+    int64 that every operator's pass over the pairs reads), MAX_NEIGHBOURS per row."""
+    return np.zeros((n_rows, MAX_NEIGHBOURS), np.int32), np.zeros((n_rows, MAX_NEIGHBOURS + 1))
+
 
 @numba.njit(cache=True, inline="always")
 def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band, crossing):
@@ -76,8 +84,8 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     xmin, ymin = x.min(), y.min()
     ncx = int((x.max() - xmin) / radius) + 1
     ncy = int((y.max() - ymin) / radius) + 1
-    cell = np.empty(n, np.int64)
-    start = np.zeros(ncx * ncy + 1, np.int64)
+    cell = np.empty(n, np.int32)
+    start = np.zeros(ncx * ncy + 1, np.int32)
     for i in range(n):
         c = int((x[i] - xmin) / radius) * ncy + int((y[i] - ymin) / radius)
         cell[i] = c
@@ -85,7 +93,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     for c in range(ncx * ncy):
         start[c + 1] += start[c]
     fill = start[:-1].copy()
-    order = np.empty(n, np.int64)
+    order = np.empty(n, np.int32)
     for i in range(n):
         order[fill[cell[i]]] = i
         fill[cell[i]] += 1

@@ -91,7 +91,7 @@ ANCHOR_RAMP = 0.01
 ANCHOR_REACH = (1.5, 2.5)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def surface_degree(x, y, rho, n_fluid, table, count, loose, anchor, ramp, anchor_ramp, l0, degree):
     """How much each fluid particle is a free-surface (Dirichlet) particle, paper section
     4.2, from 0 (a PPE unknown) to 1. A particle lighter than ``anchor`` is on the surface
@@ -110,7 +110,7 @@ def surface_degree(x, y, rho, n_fluid, table, count, loose, anchor, ramp, anchor
     that neighbour is (``ANCHOR_REACH``), for the neighbour that gives the most. Boundary particles are
     not rated here."""
     r_near, r_far = ANCHOR_REACH[0] * l0, ANCHOR_REACH[1] * l0
-    for a in range(n_fluid):
+    for a in numba.prange(n_fluid):
         if rho[a] < anchor:
             degree[a] = 1.0
             continue
@@ -137,19 +137,19 @@ def surface_degree(x, y, rho, n_fluid, table, count, loose, anchor, ramp, anchor
         degree[a] = beside if ramp == 0.0 else beside * min(1.0, (loose + ramp - rho[a]) / ramp)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def wall_wetness(y, n_fluid, n_active, table, count, l0, mirror, wet):
     """Wetness of each wall particle from the highest fluid particle beside it: 1 up to
     the free surface (half a spacing above that particle), falling to 0 one spacing
     above it; dummies take their wall particle's."""
-    for a in range(n_fluid, n_active):
+    for a in numba.prange(n_fluid, n_active):
         top = -1e300
         for k in range(count[a]):
             b = table[a, k]
             if b < n_fluid and y[b] > top:
                 top = y[b]
         wet[a] = min(1.0, max(0.0, (top + 0.5 * l0 - y[a]) / l0 + 0.5))
-    for a in range(n_active, y.size):
+    for a in numba.prange(n_active, y.size):
         wet[a] = wet[mirror[a]]
 
 

@@ -80,33 +80,25 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     (rho0/dt) u_t dx). Other known neighbours (the free surface) contribute A_ab known_b.
     A_ab carries the pair's weight (``neighbours.pair_weight``: below 1 only across a
     curtain's tip band), the same from either end, so the matrix stays symmetric."""
-    indptr = np.zeros(n_unknown + 1, np.int64)
-    for a in numba.prange(n_active):
-        i = unknown[a]
-        if i < 0:
-            continue
-        c = 1
-        for k in range(count[a]):
-            b = table[a, k]
-            if unknown[b] >= 0:
-                dx = x[a] - x[b]
-                dy = y[a] - y[b]
-                r2 = dx * dx + dy * dy
-                if 1e-24 < r2 < 4.0 * h * h:
-                    c += 1
-        indptr[i + 1] = c
+    # one pass over the pairs into rows of room 1 + count[a] (the diagonal and every
+    # neighbour), then the rows packed into CSR
+    room = np.zeros(n_unknown + 1, np.int64)
+    for a in range(n_active):
+        if unknown[a] >= 0:
+            room[unknown[a] + 1] = count[a] + 1
     for i in range(n_unknown):
-        indptr[i + 1] += indptr[i]
-    indices = np.empty(indptr[-1], np.int32)
-    data = np.zeros(indptr[-1])
+        room[i + 1] += room[i]
+    loose_indices = np.empty(room[-1], np.int32)
+    loose_data = np.empty(room[-1])
+    filled = np.zeros(n_unknown, np.int64)
     bc = np.zeros(n_unknown)
     for a in numba.prange(n_active):
         weighted = weight[a, -1] != 0.0
         i = unknown[a]
         if i < 0:
             continue
-        start = indptr[i]
-        indices[start] = i
+        start = room[i]
+        loose_indices[start] = i
         pos = start + 1
         diag = 0.0
         # the tangent's pressure gradient is the fluid's; a wall unknown (paper walls) has none
@@ -129,12 +121,22 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
             diag += coef
             j = unknown[b]
             if j >= 0:
-                indices[pos] = j
-                data[pos] = -coef
+                loose_indices[pos] = j
+                loose_data[pos] = -coef
                 pos += 1
             else:
                 bc[i] += coef * known[b]
-        data[start] = diag
+        loose_data[start] = diag
+        filled[i] = pos - start
+    indptr = np.zeros(n_unknown + 1, np.int64)
+    for i in range(n_unknown):
+        indptr[i + 1] = indptr[i] + filled[i]
+    indices = np.empty(indptr[-1], np.int32)
+    data = np.empty(indptr[-1])
+    for i in numba.prange(n_unknown):
+        for q in range(filled[i]):
+            indices[indptr[i] + q] = loose_indices[room[i] + q]
+            data[indptr[i] + q] = loose_data[room[i] + q]
     return indptr, indices, data, bc
 
 

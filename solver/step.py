@@ -7,14 +7,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kernel import kernel_w
-from .neighbours import build_neighbours
+from .neighbours import MAX_NEIGHBOURS, build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, density_and_divergence, filter_surface_velocity, predictor,
                         pressure_gradient, shift_particles, surface_degree, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
 from .pressure import assemble_ppe, coarse_aggregates, solve_pcg, surface_penalty
 from .scene import Numerics
 
-MAX_NEIGHBOURS = 160
 RESORT_EVERY = 20  # steps between cell-order sorts of the fluid particles
 DIRICHLET_DEGREE = 0.99  # a surface degree from which a particle is a Dirichlet node (its pull would be 99 D)
 
@@ -87,8 +86,7 @@ class ISPHState:
         self.xs, self.ys = self.x.copy(), self.y.copy()
         self.us, self.vs = self.u.copy(), self.v.copy()
         self.div = np.zeros(self.na)
-        self.table = np.zeros((self.na, MAX_NEIGHBOURS), np.int64)
-        self.weight = np.zeros((self.na, MAX_NEIGHBOURS + 1))
+        self.table, self.weight = neighbour_table(self.na)
         self.count = np.zeros(self.na, np.int64)
         self.surface = np.zeros(self.na, bool)
         self.degree = np.zeros(self.nf)

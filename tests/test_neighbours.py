@@ -5,9 +5,8 @@ from dataclasses import replace
 import numpy as np
 
 import solver
-from solver.neighbours import build_neighbours
+from solver.neighbours import build_neighbours, neighbour_table
 from solver.particles import build_particles
-from solver.step import MAX_NEIGHBOURS
 
 D = 0.2
 
@@ -22,8 +21,7 @@ def neighbour_pairs(scene, p, band=None):
     """The neighbour pairs (a, b) and their weights, with the scene's tip band or ``band`` (m)."""
     radius = 2.0 * scene.numerics.h_over_l0 * scene.spacing
     band = scene.numerics.tip_band * scene.spacing if band is None else band
-    table = np.zeros((p.x.size, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((p.x.size, MAX_NEIGHBOURS + 1))
+    table, weight = neighbour_table(p.x.size)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, band,
                                  scene.numerics.tip_crossing * scene.spacing, radius, table, weight)
     assert ok

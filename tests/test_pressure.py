@@ -9,11 +9,10 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 import solver
-from solver.neighbours import build_neighbours
+from solver.neighbours import build_neighbours, neighbour_table
 from solver.operators import ANCHOR_RAMP, density_and_divergence, pressure_gradient, surface_degree
 from solver.particles import FLUID, build_particles
 from solver.pressure import assemble_ppe, coarse_aggregates, solve_pcg
-from solver.step import MAX_NEIGHBOURS
 
 D = 0.2
 
@@ -31,8 +30,7 @@ def disordered():
     x, y = p.x.copy(), p.y.copy()
     x[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
     y[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
-    table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((p.n_active, MAX_NEIGHBOURS + 1))
+    table, weight = neighbour_table(p.n_active)
     count, ok = build_neighbours(x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, num.tip_band * l0,
                                  num.tip_crossing * l0, 2 * h, table, weight)
     assert ok
@@ -188,8 +186,7 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down(r
     num, l0 = scene.numerics, scene.spacing
     h = num.h_over_l0 * l0
     p = build_particles(scene)
-    table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((p.n_active, MAX_NEIGHBOURS + 1))
+    table, weight = neighbour_table(p.n_active)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table, weight)
     rho = np.full(p.size, num.rho0)
     density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, np.ones(p.size),
@@ -217,8 +214,7 @@ def test_a_particle_becomes_a_surface_particle_by_degrees_with_its_density():
     num, l0 = scene.numerics, scene.spacing
     p = build_particles(scene)
     h = num.h_over_l0 * l0
-    table = np.zeros((p.n_active, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((p.n_active, MAX_NEIGHBOURS + 1))
+    table, weight = neighbour_table(p.n_active)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table, weight)
     fluid_y = p.y[:p.n_fluid]
     third = int(np.argmin(np.abs(p.x[:p.n_fluid] - 0.5) + np.abs(fluid_y - (D - 2.5 * l0))))

@@ -46,16 +46,14 @@ def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():
     """The free-surface velocity filter (solver.operators.filter_surface_velocity) leaves
     a linear velocity field, such as a stretching run-up sheet, exactly as it is and
     relaxes particle-scale noise on the surface layer."""
-    from solver.neighbours import build_neighbours
+    from solver.neighbours import build_neighbours, neighbour_table
     from solver.operators import filter_surface_velocity
-    from solver.step import MAX_NEIGHBOURS
 
     x, y = lattice(0.4, D)
     n = x.size
     m = np.full(n, 1000.0 * L0 * L0)
     h = 2 * L0
-    table = np.zeros((n, MAX_NEIGHBOURS), np.int64)
-    weight = np.zeros((n, MAX_NEIGHBOURS + 1))
+    table, weight = neighbour_table(n)
     count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, np.inf, 0.0, 0.0, 2 * h, table, weight)
     assert ok
     surface = y > D - 2 * L0
