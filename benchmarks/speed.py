@@ -5,8 +5,9 @@ scaling with particle count and peak memory.
                                [--h-over-l0 2.0] [--dummy-layers 3]
     python benchmarks/speed.py --ladder [--steps 10]
 
-The first form times ``steps`` steps of two scenes after a warm-up (numba compiled and
-cached), at each thread count: the paper's curtain flume (eps = 0.3, d_immer/d = 0.5) and a
+The first form times a whole ``solver.simulate`` run of about ``steps`` steps (probes and
+records included) of two scenes after a warm-up run (numba compiled and cached), at each
+thread count: the paper's curtain flume (eps = 0.3, d_immer/d = 0.5) and a
 vertical-wall flume (eps = 0.3), both d = 0.2 m. It prints us per particle-step, PCG
 iterations per step, the speed-up over one thread, the split by stage (each numba kernel
 is one call from Python, so cProfile times it) and the peak resident memory.
@@ -26,7 +27,6 @@ import pstats
 import resource
 import subprocess
 import sys
-import time
 
 import numba
 import numpy as np
@@ -40,7 +40,8 @@ STAGES = {  # kernel -> stage
     "density_and_divergence": "density + divergence", "assemble_ppe": "PPE assembly", "solve_pcg": "PPE solve",
     "coarse_aggregates": "PPE solve", "pressure_gradient": "gradient + corrector", "corrector": "gradient + corrector",
     "filter_surface_velocity": "filter + shifting", "shift_particles": "filter + shifting",
-    "wall_pressure": "wall pressure",
+    "wall_pressure": "wall pressure", "surface_degree": "PPE assembly",
+    "surface_height": "probes", "face_force": "probes", "waterline_particle": "probes",
 }
 D = 0.2
 LADDER = (10, 14, 20, 28, 40, 56, 80, 95)  # particles per depth
@@ -56,30 +57,36 @@ def scenes(fidelity="paper", spacing=None, numerics=None):
     return {"curtain": curtain, "wall": wall}
 
 
+def _tottime(profile) -> dict:
+    return {func: tottime for (_, _, func), (_, _, tottime, _, _) in pstats.Stats(profile).stats.items()}
+
+
 def measure(scene, steps, threads, split=True):
-    """(particles, us per particle-step, PCG iterations per step, {stage: share})."""
+    """(particles, us per particle-step, PCG iterations per step, {stage: share}) of a
+    whole ``solver.simulate`` run of about ``steps`` steps (probes and records included),
+    after a warm-up run that compiles everything; the split leaves out the run's set-up
+    (building the particles), profiled on its own and subtracted."""
     numba.set_num_threads(threads)
-    particles = build_particles(scene)
-    state = ISPHState(particles, scene.numerics, scene.spacing)
-    for _ in range(5):
-        state.advance(state.time_step())
-    its = []
-    profile = cProfile.Profile()
-    start = time.perf_counter()
+    state = ISPHState(build_particles(scene), scene.numerics, scene.spacing)
+    duration = steps * state.time_step()
+    solver.simulate(scene, 3 * state.time_step())
+    setup, profile = cProfile.Profile(), cProfile.Profile()
     if split:
+        setup.enable()
+        ISPHState(build_particles(scene), scene.numerics, scene.spacing)
+        setup.disable()
         profile.enable()
-    for _ in range(steps):
-        its.append(state.advance(state.time_step()).ppe_iterations)
+    result = solver.simulate(scene, duration)
     profile.disable()
-    elapsed = time.perf_counter() - start
     shares = {}
     if split:
-        for (_, _, func), (_, _, tottime, _, _) in pstats.Stats(profile).stats.items():
+        once = _tottime(setup)
+        for func, tottime in _tottime(profile).items():
             stage = STAGES.get(func, "other (numpy, records)")
-            shares[stage] = shares.get(stage, 0.0) + tottime
+            shares[stage] = shares.get(stage, 0.0) + max(0.0, tottime - once.get(func, 0.0))
         total = sum(shares.values())
         shares = {k: v / total for k, v in shares.items()}
-    return particles.size, 1e6 * elapsed / (steps * particles.size), float(np.mean(its)), shares
+    return result.n_particles, result.us_per_particle_step, float(np.mean(result.ppe_iterations[1:])), shares
 
 
 def peak_mib():
