@@ -138,3 +138,12 @@ def test_report_draws_nothing_it_has_not_stored(tmp_path):
     fig = fig2_wall_runup(stored_cases(store.workspace_root(), study))
     assert "ε = 0.6 (pending)" in next(t.get_text() for t in fig.texts if t.get_gid() == "gaps")
     assert not lines_by_gid(fig3_wall_force(stored_cases(store.workspace_root(), study)))
+
+
+def test_knobs_on_one_spot_share_a_label_and_others_keep_theirs():
+    from workbench.report.trade import knob_labels
+    points = [(1.1, 0.100, "L/m 8"), (1.0, 0.101, "L/m 7.2"), (1.2, 0.099, "L/m 8.8"),
+              (5.0, 0.2, "C 0.2"), (15.0, 0.05, "C 0.05"), (1.0, 0.5, "L/m 9")]
+    labels = dict(knob_labels(points))
+    assert labels == {"L/m 7.2, 8, 8.8": (1.0, 0.101), "L/m 9": (1.0, 0.5), "C 0.2": (5.0, 0.2),
+                      "C 0.05": (15.0, 0.05)}

@@ -40,6 +40,23 @@ def preset_of(layers: float) -> str | None:
     return None
 
 
+def knob_labels(points, near=1.3):
+    """One label per cluster of a knob's points (x, y, "name value"): the values of one
+    knob whose points lie within a factor ``near`` of the cluster's first in cost and error
+    (three flume lengths that change nothing sit on one spot) share a label,
+    "L/m 7.2, 8, 8.8", at the first."""
+    labels = []
+    for x, y, knob in sorted(points):
+        name, value = knob.rsplit(" ", 1)
+        for entry in labels:
+            if entry[0] == name and x / entry[1] < near and max(y / entry[2], entry[2] / y) < near:
+                entry[3].append(value)
+                break
+        else:
+            labels.append([name, x, y, [value]])
+    return [(f"{name} {', '.join(values)}", (x, y)) for name, x, y, values in labels]
+
+
 def fig_trade(errors):
     """Error against cost (core-minutes), one line per scene and metric (module doc)."""
     fig, axes = figure(2, 2, figsize=(10.5, 8.0))
@@ -64,10 +81,11 @@ def fig_trade(errors):
                     ax.plot(xi, yi, PRESET_MARKERS.get(preset, "."), color=colour, ms=5 if preset else 3,
                             mfc="none" if bound else colour)
                 knobs = sel[sel.knob != "ladder"]
-                for _, k in knobs.iterrows():
-                    ax.plot(k.core_s / 60.0, max(abs(k.error), FLOOR), "x", color=colour, ms=5)
-                    ax.annotate(k.knob, (k.core_s / 60.0, max(abs(k.error), FLOOR)), fontsize=5.5, color=colour,
-                                xytext=(2, 2), textcoords="offset points")
+                points = [(k.core_s / 60.0, max(abs(k.error), FLOOR), k.knob) for _, k in knobs.iterrows()]
+                for xi, yi, _ in points:
+                    ax.plot(xi, yi, "x", color=colour, ms=5)
+                for label, at in knob_labels(points):
+                    ax.annotate(label, at, fontsize=5.5, color=colour, xytext=(2, 2), textcoords="offset points")
         relative = not (kind == "curtain" and metrics == ("Kt", "Kr"))
         ax.set(xscale="log", yscale="log", title=title, xlabel="cost of the case (core-minutes, idle machine)",
                ylabel="|relative error|" if relative else "|error|  (Kt, Kr units)")
