@@ -101,13 +101,16 @@ def test_a_curtain_flume_of_another_length_is_a_knob_not_a_rung_of_the_ladder():
     from types import SimpleNamespace
 
     from workbench.study import load_studies
-    from workbench.trade import knobs
+    from workbench.trade import knobs, usual_length
 
     lee, = load_studies("resolution_tradeoff", parts=["curtain_lee"])
-    labels = {c.case.values["length"]: knobs(c) for c in (SimpleNamespace(case=k) for k in lee.cases)}
-    assert labels[10.0] == {} and labels[7.2] == {"length": 7.2}       # the paper's 10 m is the ladder's
+    one = [SimpleNamespace(case=k) for k in lee.cases if k.values["epsilon"] == 0.3 and k.values["immersion"] == 0.5]
+    assert usual_length(one) == 10.0                              # a tie: the longest, the paper's 10 m
+    labels = {c.case.values["length"]: knobs(c, usual_length(one)) for c in one}
+    assert labels[10.0] == {} and labels[7.2] == {"length": 7.2}
     wall, = load_studies("resolution_tradeoff", parts=["wall_ladder"])
-    assert all(knobs(SimpleNamespace(case=c)) == {} for c in wall.cases)  # sized by the scene: no length
+    walls = [SimpleNamespace(case=c) for c in wall.cases]           # sized by the scene: no length
+    assert usual_length(walls) is None and all(knobs(c, None) == {} for c in walls)
 
 
 def test_converge_refines_until_the_error_bar_is_within_the_tolerance(tmp_path, monkeypatch, capsys):

@@ -23,7 +23,7 @@ import solver
 
 from .convergence import Convergence, richardson
 from .references import exact_froude, runup_su_mirie
-from .study import OVERHEAD, PAPER_CURTAIN, step_cost_us
+from .study import OVERHEAD, step_cost_us
 from .tables import scaled
 
 NUMERIC_DEFAULTS = {f.name: f.default for f in fields(solver.Numerics)}
@@ -81,15 +81,22 @@ def group_label(key: tuple) -> str:
     return f"{kind} eps {eps:g}" + (f" d_immer/d {imm:.3g}" if imm is not None else "") + f" (d = {depth:g} m)"
 
 
-def knobs(case) -> dict:
+def knobs(case, length=None) -> dict:
     """The numerics of a case that differ from ``solver.Numerics``' defaults, and its
-    flume's length where it differs from the scene's default (the paper's 10 m for a
-    curtain; sized from the wave and the structure for the others)."""
+    flume's length where it differs from ``length``, its group's usual one
+    (``usual_length``)."""
     v = case.case.values
     out = {k: v[k] for k in NUMERIC_DEFAULTS if k in v and v[k] != NUMERIC_DEFAULTS[k]}
-    if "length" in v and v["length"] != (PAPER_CURTAIN["length"] if case.case.kind == "curtain" else None):
-        out["length"] = v["length"]
+    if v.get("length") != length:
+        out["length"] = v.get("length")
     return out
+
+
+def usual_length(cases):
+    """The flume length most of a group's cases share (None: sized by the scene), the
+    longest of those tied: the ladder's, against which a shorter flume is a knob."""
+    lengths = [c.case.values.get("length") for c in cases]
+    return max(set(lengths), key=lambda L: (lengths.count(L), -1.0 if L is None else L))
 
 
 def core_seconds(case) -> float:
@@ -110,18 +117,21 @@ def nominal_core_seconds(case) -> float:
 
 
 def groups(cases) -> dict:
-    """scene key -> {"ladder": [cases], "knobs": [cases]}: finished cases only, each case
-    id once (a case on two parts' grids is the same run)."""
+    """scene key -> {"ladder": [cases], "knobs": [cases], "length": the group's usual flume
+    length}: finished cases only, each case id once (a case on two parts' grids is the
+    same run)."""
     out: dict = {}
     seen = set()
     for c in cases:
         if not c.complete or c.case.case_id in seen or c.case.kind not in METRICS:
             continue
         seen.add(c.case.case_id)
-        entry = out.setdefault(scene_key(c), {"ladder": [], "knobs": []})
-        entry["knobs" if knobs(c) else "ladder"].append(c)
+        out.setdefault(scene_key(c), {"ladder": [], "knobs": []})["ladder"].append(c)
     for entry in out.values():
-        entry["ladder"].sort(key=lambda c: c.record.get("l0", np.inf))
+        entry["length"] = usual_length(entry["ladder"])
+        entry["knobs"] = [c for c in entry["ladder"] if knobs(c, entry["length"])]
+        entry["ladder"] = sorted((c for c in entry["ladder"] if not knobs(c, entry["length"])),
+                                 key=lambda c: c.record.get("l0", np.inf))
     return out
 
 
@@ -160,7 +170,7 @@ def trade_table(cases) -> tuple[pd.DataFrame, pd.DataFrame]:
                                (conv.values[0], "finest rung") if conv is not None and len(conv.values) > 1 else
                                (np.nan, "one spacing"))
                 value = metric.value(c)
-                knob = knobs(c)
+                knob = knobs(c, entry["length"])
                 rows.append({"group": group_label(key), "kind": key[0], "metric": metric.label,
                              "case_id": c.case.case_id, "d/l0": c.depth / c.record["l0"],
                              "knob": ", ".join(f"{KNOB_NAMES.get(k, k)} {v:g}" for k, v in knob.items()) or "ladder",
