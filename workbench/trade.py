@@ -173,7 +173,8 @@ def trade_table(cases) -> tuple[pd.DataFrame, pd.DataFrame]:
                 knob = knobs(c, entry["length"])
                 rows.append({"group": group_label(key), "kind": key[0], "metric": metric.label,
                              "case_id": c.case.case_id, "d/l0": c.depth / c.record["l0"],
-                             "knob": ", ".join(f"{KNOB_NAMES.get(k, k)} {v:g}" for k, v in knob.items()) or "ladder",
+                             "knob": ", ".join(f"{KNOB_NAMES.get(k, k)} {'sized' if v is None else format(v, 'g')}"
+                                                  for k, v in knob.items()) or "ladder",
                              "core_s": nominal_core_seconds(c), "core_s_as_run": core_seconds(c),
                              "us": c.record.get("us_per_particle_step", np.nan),
                              "particles": c.record.get("n_particles"), "steps": c.record.get("n_steps"),
