@@ -2,8 +2,9 @@
 reference there is, beside what the case cost.
 
 Cases are grouped by their scene (kind, depth, eps, d_immer/d as modelled). In a group, the cases
-whose numerics are all default form its ladder of spacings; the others (a Courant number,
-a smoothing length, a PPE tolerance, a flume's length) are its knobs. Each metric's reference is exact theory
+whose numerics are all default and whose flume has the group's usual length form its ladder
+of spacings; the others (a Courant number, a smoothing length, a PPE tolerance, a shorter
+flume) are its knobs. Each metric's reference is exact theory
 where there is one (a solitary wave's celerity, and its crest, which must not fall over a
 flat bed) and otherwise the Richardson estimate of the group's ladder
 (``convergence.richardson``), or, where the ladder shows no order of convergence, its
