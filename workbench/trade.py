@@ -127,12 +127,14 @@ def groups(cases) -> dict:
         if not c.complete or c.case.case_id in seen or c.case.kind not in METRICS:
             continue
         seen.add(c.case.case_id)
-        out.setdefault(scene_key(c), {"ladder": [], "knobs": []})["ladder"].append(c)
-    for entry in out.values():
-        entry["length"] = usual_length(entry["ladder"])
-        entry["knobs"] = [c for c in entry["ladder"] if knobs(c, entry["length"])]
-        entry["ladder"] = sorted((c for c in entry["ladder"] if not knobs(c, entry["length"])),
-                                 key=lambda c: c.record.get("l0", np.inf))
+        out.setdefault(scene_key(c), []).append(c)
+    for key, members in out.items():
+        length = usual_length(members)
+        entry = {"ladder": [], "knobs": [], "length": length}
+        for c in members:
+            entry["knobs" if knobs(c, length) else "ladder"].append(c)
+        entry["ladder"].sort(key=lambda c: c.record.get("l0", np.inf))
+        out[key] = entry
     return out
 
 
