@@ -206,6 +206,31 @@ def test_dry_run_lists_cases_with_cost(tmp_path, capsys):
     assert out.count("pending") == 8 and "core-minutes" in out
 
 
+CURTAIN_TEXT = """[study]
+scene = "curtain"
+[scene]
+depth = 0.2
+length = 8.2
+curtain_x = 4.0
+epsilon = 0.3
+[grid]
+immersion = [0.0, 0.5]
+"""
+
+
+def test_a_curtain_flume_too_short_for_its_run_is_flagged_before_it_runs(tmp_path, capsys):
+    """The far wall's reflection of the wave's front must reach no gauge before the run
+    ends: at 7.2 m (eps = 0.3) it reached the transmitted gauges in the run's last fifth
+    (records 0.4 d off a 10 m flume's); the shipped 8.2 m is long enough."""
+    short = tmp_path / "short.toml"
+    short.write_text(CURTAIN_TEXT.replace("length = 8.2", "length = 7.2"))
+    assert main(["study", str(short), "--dry-run", "--workspace", str(tmp_path / "ws")]) == 0
+    err = capsys.readouterr().err
+    assert err.count("warning: [short]") == 2 and "x = 6.4 m" in err and "length >= 8.01 m" in err
+    shipped = load_study("curtain_sweep")
+    assert all(c.values["length"] == 8.2 and c.far_wall_note() == "" for c in shipped.cases)
+
+
 SUITE = """[suite]
 name = "trade"
 [part.wall.study]

@@ -103,6 +103,15 @@ def _stored_study(root: Path, name: str, fidelity: str | None):
     return study
 
 
+def _warn(study) -> None:
+    """Say before a study runs which of its cases' records the far wall's reflection
+    will reach (``Case.far_wall_note``)."""
+    for case in study.cases:
+        note = case.far_wall_note()
+        if note:
+            print(f"warning: [{study.name}] case {case.case_id} {case.grid_point}: {note}", file=sys.stderr)
+
+
 def _dry_run(root, study, retry_failed, counted: set) -> float:
     """Print a study's cases with their estimated cost; returns the core-seconds left of
     those not in ``counted`` (the case ids of the suite's parts before it: a case on two
@@ -110,6 +119,7 @@ def _dry_run(root, study, retry_failed, counted: set) -> float:
     workspace costs nothing (the run copies it)."""
     todo = {c.case_id for c in select_cases(root, study, retry_failed) if not twins(root, study, c)} - counted
     counted |= todo
+    _warn(study)
     print(f"[{study.name}]")
     print(format_table(case_table(root, study)))
     total = 0.0
@@ -172,6 +182,7 @@ def _study(args, root) -> int:
 def _run_one(args, root, study) -> int:
     print(f"[{study.name}] {len(study.cases)} cases at {study.fidelity} fidelity, workspace {root / study.name}",
           file=sys.stderr)
+    _warn(study)
     records = run_study(study, root, jobs=args.jobs, scheduler=args.scheduler, retry_failed=args.retry_failed)
     for r in records:
         if r["status"] == "failed":

@@ -34,7 +34,7 @@ import numpy as np
 import solver
 from solver.particles import build_particles
 from solver.scene import FIDELITY_DEPTH_FRACTION, SceneError
-from solver.waves import exact_solitary_wave
+from solver.waves import exact_solitary_wave, tail_distance
 
 from .store import spacing_key
 
@@ -86,6 +86,11 @@ WAVE_SPEED_PER_EPSILON = {"curtain": 1.3, "wall": 1.0, "flume": 1.1}
 # a case's wall time over its solver time (set-up, analysis, writing): 1.01-1.10 in the
 # paper runs' records
 OVERHEAD = 1.05
+# eta/d of the wave's front whose reflection off a curtain flume's far wall must reach no
+# gauge before a run ends (``far_wall_length``): at d/12 the records of a flume that met
+# it (8.8 m at eps = 0.3 and 0.6) stayed within 0.004 d of a 10 m flume's; one 1 cm short of
+# it (8.0 m, eps = 0.3) was 0.008 d off at the end, one 0.8 m short (7.2 m) 0.4 d
+FAR_WALL_FRONT = 0.01
 
 
 class StudyError(ValueError):
@@ -109,6 +114,18 @@ class Case:
     @property
     def duration(self) -> float:
         return float(self.values["duration"])
+
+    def far_wall_note(self) -> str:
+        """'' or, for a curtain flume too short for its run (``far_wall_length``), a
+        warning that the far wall's reflection reaches a gauge before the run ends."""
+        if self.kind != "curtain":
+            return ""
+        scene = self.scene()
+        need = far_wall_length(scene, self.values["gauges"], self.duration)
+        if scene.flume_length >= need:
+            return ""
+        return (f"the far wall's reflection reaches the gauge at x = {max(self.values['gauges']):g} m before the "
+                f"run ends: length >= {need:.2f} m keeps it off the records")
 
     def lattice_note(self) -> str:
         """'' or, for a curtain whose tip the particle lattice moves (the tip sits on a
@@ -207,6 +224,18 @@ def default_duration(kind: str, scene: solver.Scene, gauges) -> float:
         transmitted = (gauges[-1] - scene.crest_x) / c
         return max(reflected, transmitted) + 0.35 * width
     return (max(gauges) - scene.crest_x) / c + 0.25 * width
+
+
+def far_wall_length(scene: solver.Scene, gauges, duration: float) -> float:
+    """The shortest flume (m) whose far wall's reflection of the wave's front (eta =
+    ``FAR_WALL_FRONT`` d ahead of the crest) reaches none of ``gauges`` within ``duration``
+    (s): the reflection is the wave's image about the wall, and the incident crest,
+    unimpeded, would stand at crest_x + c duration at the end (the transmitted wave, lower,
+    is slower and shorter: the bound is safe)."""
+    eps, d = scene.wave.epsilon, scene.depth
+    c = exact_solitary_wave(eps).froude * np.sqrt(scene.numerics.gravity * d)
+    front = tail_distance(eps, FAR_WALL_FRONT) * d
+    return 0.5 * (scene.crest_x + c * duration + max(gauges) + front)
 
 
 def _check_type(path, section, key, value, kind):

@@ -46,7 +46,7 @@ def case_table(root, study: Study, every_metric: bool = False) -> pd.DataFrame:
                        else (rec.get("metrics_error") or ""))
         if rec.get("reused_from"):
             row["note"] = f"reused from {rec['reused_from']}"
-        row["note"] = "; ".join(n for n in (case.lattice_note(), row["note"]) if n)
+        row["note"] = "; ".join(n for n in (case.lattice_note(), case.far_wall_note(), row["note"]) if n)
         rows.append(row)
     return pd.DataFrame(rows)
 
