@@ -218,7 +218,7 @@ immersion = [0.0, 0.5]
 """
 
 
-def test_a_curtain_flume_too_short_for_its_run_is_flagged_before_it_runs(tmp_path, capsys):
+def test_a_flume_too_short_for_its_run_is_flagged_before_it_runs(tmp_path, capsys):
     """The far wall's reflection of the wave's front must reach no gauge before the run
     ends: at 7.2 m (eps = 0.3) it reached the transmitted gauges in the run's last fifth
     (records 0.4 d off a 10 m flume's); the shipped 8.2 m is long enough."""
@@ -229,6 +229,10 @@ def test_a_curtain_flume_too_short_for_its_run_is_flagged_before_it_runs(tmp_pat
     assert err.count("warning: [short]") == 2 and "x = 6.4 m" in err and "length >= 8.01 m" in err
     shipped = load_study("curtain_sweep")
     assert all(c.values["length"] == 8.2 and c.far_wall_note() == "" for c in shipped.cases)
+    flat = tmp_path / "flat.toml"  # a flat flume's far wall as well: 3 d of run-out past the last gauge
+    flat.write_text('[study]\nscene = "flume"\n[scene]\ndepth = 0.2\nepsilon = 0.3\nlength = 6.0\n'
+                    'gauges = [2.0, 5.4]\n[grid]\nl0 = [0.02]\n')
+    assert "length >= " in load_study(str(flat)).cases[0].far_wall_note()
 
 
 SUITE = """[suite]

@@ -86,7 +86,7 @@ WAVE_SPEED_PER_EPSILON = {"curtain": 1.3, "wall": 1.0, "flume": 1.1}
 # a case's wall time over its solver time (set-up, analysis, writing): 1.01-1.10 in the
 # paper runs' records
 OVERHEAD = 1.05
-# eta/d of the wave's front whose reflection off a curtain flume's far wall must reach no
+# eta/d of the wave's front whose reflection off a flume's far wall must reach no
 # gauge before a run ends (``far_wall_length``): at d/12 the records of a flume that met
 # it (8.8 m at eps = 0.3 and 0.6) stayed within 0.004 d of a 10 m flume's; one 1 cm short of
 # it (8.0 m, eps = 0.3) was 0.008 d off at the end, one 0.8 m short (7.2 m) 0.4 d
@@ -116,9 +116,10 @@ class Case:
         return float(self.values["duration"])
 
     def far_wall_note(self) -> str:
-        """'' or, for a curtain flume too short for its run (``far_wall_length``), a
-        warning that the far wall's reflection reaches a gauge before the run ends."""
-        if self.kind != "curtain":
+        """'' or, for a curtain or flat flume too short for its run (``far_wall_length``),
+        a warning that the far wall's reflection reaches a gauge before the run ends (a
+        wall scene's structure is that wall: its reflection is what the run is for)."""
+        if self.kind not in ("curtain", "flume"):
             return ""
         scene = self.scene()
         need = far_wall_length(scene, self.values["gauges"], self.duration)
