@@ -13,7 +13,8 @@ import xarray as xr
 from workbench import store
 from workbench.cli import main
 from workbench.runner import run_study
-from workbench.study import StudyError, case_id, estimate_cost, load_studies, load_study, numerics_changes
+from workbench.study import (StudyError, case_id, estimate_cost, load_studies, load_study, numerics_changes,
+                             step_cost_us)
 
 from conftest import flume_study
 
@@ -105,6 +106,11 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
     smoother = load_study(str(flume_study(tmp_path, name="smoother", extra="[numerics]\nh_over_l0 = 1.3")))
     us = [estimate_cost(c, store.measured_costs(root))["us"] for c in smoother.cases]
     assert max(us) < 0.6 * min(r["us_per_particle_step"] for r in records)
+    # nor at the same l0 in a deeper flume: twice the particles per depth, another working set
+    deeper = flume_study(tmp_path, name="deeper").read_text().replace("depth = 0.1", "depth = 0.2")
+    (tmp_path / "deeper.toml").write_text(deeper + f"l0 = [{study.cases[0].scene().spacing!r}]\n")
+    case = load_study(str(tmp_path / "deeper.toml")).cases[0]
+    assert estimate_cost(case, store.measured_costs(root))["us"] == pytest.approx(step_cost_us(24.0))
     assert run_study(study, root, jobs=2) == []
     assert "nothing to run" in capsys.readouterr().err
     twin = flume_study(tmp_path, name="twin")  # the same cases under another name: copied, so free

@@ -148,17 +148,21 @@ def saved_study(root: Path, name: str) -> dict | None:
     return read_json(root / name / "study.json")
 
 
-def spacing_key(l0: float, h_over_l0: float) -> tuple:
-    """l0 and h/l0 as a key of the measured costs (equal values from different arithmetic
-    agree): a particle-step's cost depends on both."""
-    return round(float(l0), 12), round(float(h_over_l0), 9)
+def spacing_key(kind: str, depth: float, l0: float, h_over_l0: float) -> tuple:
+    """The scene kind, the particles per depth d/l0 and h/l0 as a key of the measured costs
+    (equal values from different arithmetic agree): a particle-step's cost depends on the
+    pairs per particle (h/l0) and on how many particles there are (their working set), which
+    the kind and d/l0 set. Keyed by l0 alone, a wall at d = 1 m and d/40 (l0 = 2.5 cm) took
+    the cost of a curtain at d = 0.2 m and d/8, 4,900 particles against 50,000, and its
+    estimate came out 43-67% low."""
+    return kind, round(float(depth) / float(l0), 6), round(float(h_over_l0), 9)
 
 
 def measured_costs(root: Path, latest: int = 8) -> dict:
     """What the done cases of the workspace cost, as they ran (``study.estimate_cost``
     reads it), the ``latest`` of each kind by end time (the code and machine as they are):
 
-        "us":       {spacing_key(l0, h_over_l0): {case id: us per particle-step}}
+        "us":       {spacing_key(kind, d, l0, h_over_l0): {case id: us per particle-step}}
         "speed":    {(scene kind, epsilon): {case id: the fastest speed the time step
                     followed, C l0 n_steps / duration, over eps sqrt(g d)}}
         "overhead": {case id: the case's wall time over its solver time (set-up, analysis,
@@ -171,8 +175,10 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
             continue
         key = (rec.get("end", ""), rec["case_id"])
         point = read_json(path.parent / "statepoint.json") or {}
-        spacing = spacing_key(rec["l0"], point.get("h_over_l0", solver.Numerics().h_over_l0))
-        found["us"].setdefault(spacing, []).append(key + (rec["us_per_particle_step"],))
+        if point.get("kind") and point.get("depth"):
+            spacing = spacing_key(point["kind"], point["depth"], rec["l0"],
+                                  point.get("h_over_l0", solver.Numerics().h_over_l0))
+            found["us"].setdefault(spacing, []).append(key + (rec["us_per_particle_step"],))
         if rec.get("solver_seconds"):
             found["overhead"].setdefault(None, []).append(key + (rec["wall_seconds"] / rec["solver_seconds"],))
         if point.get("duration") and point.get("epsilon"):

@@ -530,7 +530,8 @@ def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     speed = max(k * eps * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(np.ceil(case.duration / (scene.numerics.courant * l0 / speed)))
     h_over_l0 = scene.numerics.h_over_l0
-    us = step_cost_us(d / l0, others(measured.get("us", {}).get(spacing_key(l0, h_over_l0), {})), h_over_l0)
+    us = step_cost_us(d / l0, others(measured.get("us", {}).get(spacing_key(case.kind, d, l0, h_over_l0), {})),
+                      h_over_l0)
     overhead = others(measured.get("overhead", {}))
     overhead = float(np.median(overhead)) if overhead else OVERHEAD
     return {"particles": n, "steps": steps, "us": us, "core_seconds": n * steps * us * 1e-6 * overhead}
