@@ -9,10 +9,11 @@ import json
 import numpy as np
 import xarray as xr
 
+from solver.particles import build_particles
 from workbench import store
 from workbench.analysis import running_mean
 from workbench.cli import main
-from workbench.report import fig2_wall_runup, fig3_wall_force, fig6_coefficients, fig_curtain_force
+from workbench.report import fig2_wall_runup, fig3_wall_force, fig6_coefficients, fig_conservation, fig_curtain_force
 from workbench.report.stored import stored_cases
 from workbench.study import load_study
 
@@ -49,8 +50,8 @@ snapshot_interval = 2.0
 """
 
 FILES = {
-    "mini_wall": ["fig2_wall_runup", "fig3_wall_force"],
-    "mini_curtain": ["fig4_curtain_snapshots", "fig5_transmitted_profiles", "fig6_coefficients",
+    "mini_wall": ["conservation", "fig2_wall_runup", "fig3_wall_force"],
+    "mini_curtain": ["conservation", "fig4_curtain_snapshots", "fig5_transmitted_profiles", "fig6_coefficients",
                      "fig7_curtain_force", "fig8_curtain_force"],
 }
 
@@ -92,6 +93,25 @@ def test_studies_end_in_a_report_whose_figures_plot_the_stored_data(tmp_path, mo
     np.testing.assert_allclose(lines["raw eps=0.3"].get_xdata(),
                                (c.result.t.values - float(c.result.t_runup_max)) / tau)
     np.testing.assert_allclose(lines["mean eps=0.3"].get_ydata(), running_mean(c.result.t.values, f, tau / 4))
+
+    # the conservation figure: each case's energy over time in % of the wave's energy, the
+    # latter computed here from the scene (the start's energy less that of its water at
+    # rest, level over the flume), not from the stored budget the figure reads
+    lines = lines_by_gid(fig_conservation(wall))
+    for c in wall:
+        e = c.result.energy.values
+        particles = build_particles(c.case.scene())
+        fluid = particles.m[: particles.n_fluid].sum()
+        at_rest = 9.81 * fluid**2 / (2 * 1000.0 * c.settings["length"])
+        np.testing.assert_allclose(lines[f"energy {c.case.case_id}"].get_ydata(), 100 * (e - e[0]) / (e[0] - at_rest),
+                                   rtol=1e-9, atol=1e-9)
+        assert abs(float(c.result.volume_change)) < 0.005  # the water's volume within 0.5% of its start
+    assert lines["rise_limit"].get_ydata()[0] == 1.0
+    summary = (tmp_path / "reports" / "mini_wall" / "summary.md").read_text()
+    for c in wall:
+        rise = f"{100 * float(c.result.energy_rise):.2f}%"
+        assert f"| {c.case.case_id} | mini_wall | wall ε = {c.case.values['epsilon']:g}, d/12 |" in summary
+        assert rise in summary.split(c.case.case_id + " | mini_wall")[1].split("\n")[0]
 
     # Fig 6 and 7 plot the stored coefficients and the stored (raw) curtain force
     curtain = stored_cases(root, load_study(str(tmp_path / "mini_curtain.toml")))

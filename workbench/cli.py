@@ -152,7 +152,8 @@ def _suite_report(root, studies, out) -> None:
     name = studies[0].name[: -len(studies[0].part) - 1]
     folder = Path(out) / name
     written = write_suite_report(root, name, studies, folder)
-    print(f"report: {folder} ({len(written)} files: the speed-accuracy trade of its {len(studies)} parts)")
+    print(f"report: {folder} ({len(written)} files: the speed-accuracy trade and the conservation of its "
+          f"{len(studies)} parts)")
 
 
 def _stored_studies(root: Path, name: str, fidelity: str | None) -> list:

@@ -3,11 +3,14 @@ figures in its normalisation (eta/d, F/(rho g d^2), t/tau, x/d) beside the refer
 an animation, and summary.md / summary.csv. A half-finished or partly failed study draws
 what exists and names what is missing.
 
+    every study       conservation (the fluid's energy over time against its start, the
+                      limits a run must hold)
     wall studies      fig2_wall_runup, fig3_wall_force
     curtain studies   fig4_curtain_snapshots, fig5_transmitted_profiles, fig6_coefficients,
                       fig7_curtain_force (eps = 0.3), fig8_curtain_force (eps = 0.6)
     a suite           trade (error against cost over its parts' ladders and knobs),
-                      trade.md, trade.csv, convergence.csv
+                      trade.md, trade.csv, convergence.csv; conservation.md (every part's
+                      cases against the limits)
 """
 from __future__ import annotations
 
@@ -15,6 +18,7 @@ from pathlib import Path
 
 from .. import store
 from .animation import animate_case
+from .conservation import fig_conservation, write_conservation_table
 from .curtain import (epsilons, fig4_curtain_snapshots, fig5_transmitted_profiles, fig6_coefficients,
                       fig_curtain_force)
 from .stored import stored_cases
@@ -23,19 +27,20 @@ from .summary import write_summary
 from .trade import write_trade_report
 from .wall import fig2_wall_runup, fig3_wall_force
 
-__all__ = ["write_report", "write_suite_report", "fig2_wall_runup", "fig3_wall_force", "fig4_curtain_snapshots",
-           "fig5_transmitted_profiles", "fig6_coefficients", "fig_curtain_force"]
+__all__ = ["write_report", "write_suite_report", "fig_conservation", "fig2_wall_runup", "fig3_wall_force",
+           "fig4_curtain_snapshots", "fig5_transmitted_profiles", "fig6_coefficients", "fig_curtain_force"]
 
 
 def figures(study, cases) -> dict:
-    """file stem -> Figure for the study's scene kind."""
+    """file stem -> Figure for the study's scene kind, and the conservation of its cases."""
+    out = {"conservation": fig_conservation(cases)}
     if study.kind == "wall":
-        return {"fig2_wall_runup": fig2_wall_runup(cases), "fig3_wall_force": fig3_wall_force(cases)}
+        return dict(out, fig2_wall_runup=fig2_wall_runup(cases), fig3_wall_force=fig3_wall_force(cases))
     if study.kind != "curtain":
-        return {}
-    out = {"fig4_curtain_snapshots": fig4_curtain_snapshots(cases, study.report.get("snapshots")),
-           "fig5_transmitted_profiles": fig5_transmitted_profiles(cases),
-           "fig6_coefficients": fig6_coefficients(cases)}
+        return out
+    out |= {"fig4_curtain_snapshots": fig4_curtain_snapshots(cases, study.report.get("snapshots")),
+            "fig5_transmitted_profiles": fig5_transmitted_profiles(cases),
+            "fig6_coefficients": fig6_coefficients(cases)}
     eps = epsilons(cases)
     for number, e in zip((7, 8), (0.3, 0.6)):
         if any(abs(e - x) < 1e-9 for x in eps):
@@ -54,9 +59,10 @@ def provenance(name: str, cases) -> dict:
 
 
 def write_suite_report(root: Path, name: str, studies, folder: Path) -> list[Path]:
-    """The trade figure and tables of a suite's parts together (``report.trade``)."""
+    """The trade figure and tables of a suite's parts together (``report.trade``), and the
+    conservation of every part's cases."""
     cases = [c for study in studies for c in stored_cases(root, study)]
-    return write_trade_report(cases, folder, provenance(name, cases))
+    return write_trade_report(cases, folder, provenance(name, cases)) + write_conservation_table(cases, folder, name)
 
 
 def write_report(root: Path, study, folder: Path) -> list[Path]:

@@ -12,6 +12,7 @@ from .. import store
 from ..convergence import stored_rows
 from ..references import PAPER_EPSILON, PAPER_KT, exact_froude, runup_su_mirie, wiegel_kt
 from ..tables import case_table
+from .conservation import conservation_lines
 from .stored import StoredCase
 
 
@@ -56,6 +57,7 @@ def write_summary(root, study, cases: list[StoredCase], folder: Path) -> list[Pa
             diff = (got - ref) / ref if np.isfinite(got) and ref else np.nan
             lines.append(_md_row([f"{c.case.case_id} ({c.label()})", name, _fmt(got), _fmt(ref),
                                   "-" if not np.isfinite(diff) else f"{100 * diff:+.1f}%", source]))
+    lines += conservation_lines(cases)
     lines += _convergence_lines(root, study)
     missing = [c for c in cases if c.result is None]
     lines += ["", "## Cases without a result", ""]

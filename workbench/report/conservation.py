@@ -1,0 +1,98 @@
+"""Conservation of every case of a study, for every scene kind: the fluid's energy over time
+(drift and dissipation) and the water's volume, against the limits a run must hold
+(the trade issue's extremes: the energy never more than 1% of the wave's energy above its
+start, the volume within 0.5% of its start).
+
+    conservation     (E(t) - E(0)) / E_wave against t/tau, one line per case, the rise
+                     limit drawn; E = kinetic + potential energy of the fluid (bed datum),
+                     E_wave = E(0) less the same water at rest
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .stored import StoredCase, gaps
+from .style import colours, figure, mark_gaps
+
+ENERGY_RISE_LIMIT = 0.01  # of the wave's energy: the largest rise of the fluid's energy above its start
+VOLUME_LIMIT = 0.005      # relative change of the water's volume (surface-height integral), start to end
+
+
+def wave_energy(c: StoredCase) -> float:
+    """The wave's energy (J/m) of a stored case: its energy at the start less that of the
+    same water at rest, recovered from the stored budget (``analysis.budget``: the loss is
+    (E(0) - E(end)) / E_wave, the rise (max E - E(0)) / E_wave)."""
+    e = c.result.energy.values
+    loss, rise = c.metric("energy_loss"), c.metric("energy_rise")
+    if abs(loss) >= abs(rise) and loss != 0.0:
+        return float((e[0] - e[-1]) / loss)
+    return float((e.max() - e[0]) / rise) if rise != 0.0 else float("nan")
+
+
+def energy_drift(c: StoredCase) -> np.ndarray:
+    """(E(t) - E(0)) / E_wave of a stored case."""
+    e = c.result.energy.values
+    return (e - e[0]) / wave_energy(c)
+
+
+def case_name(c: StoredCase) -> str:
+    """The scene of a case in a few words: kind, eps, immersion, spacing."""
+    v = c.case.values
+    imm = f", d_immer/d = {v['immersion']:g}" if c.case.kind == "curtain" else ""
+    return f"{c.case.kind} ε = {v['epsilon']:g}{imm}, d/{c.depth / c.settings['l0']:.0f}"
+
+
+def within_limits(c: StoredCase) -> bool:
+    return c.metric("energy_rise") <= ENERGY_RISE_LIMIT and abs(c.metric("volume_change")) <= VOLUME_LIMIT
+
+
+def fig_conservation(cases: list[StoredCase]):
+    """The fluid's energy over time in % of the wave's energy, every finished case, with the
+    rise limit; each case's volume change in its label."""
+    done = [c for c in cases if c.result is not None]
+    fig, ax = figure(figsize=(7.5, 4.2))
+    for c, colour in zip(done, colours(len(done))):
+        ax.plot(c.result.t.values / c.tau, 100.0 * energy_drift(c), color=colour, lw=1.1,
+                label=f"{case_name(c)}: volume {100 * c.metric('volume_change'):+.2f}%",
+                gid=f"energy {c.case.case_id}")
+    ax.axhline(100.0 * ENERGY_RISE_LIMIT, color="firebrick", ls="--", lw=1.0,
+               label=f"limit: a rise of {100 * ENERGY_RISE_LIMIT:g}% of the wave's energy", gid="rise_limit")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set(xlabel="t / τ,  τ = √(d/g)", ylabel="(E(t) − E(0)) / E_wave  (%)",
+           title="Energy of the fluid (kinetic + potential) against its start: drift and dissipation")
+    ax.legend(loc="lower left", fontsize=7, ncol=1 + len(done) // 6)
+    mark_gaps(fig, gaps(cases))
+    return fig
+
+
+def conservation_lines(cases: list[StoredCase], heading: str = "## Conservation") -> list[str]:
+    """The summary's conservation section: each finished case's energy rise and loss and
+    volume change, and whether it holds the limits."""
+    from .summary import _md_row
+    lines = ["", heading, "",
+             f"Energy in % of the wave's energy (rise: the largest excess over the start, limit "
+             f"{100 * ENERGY_RISE_LIMIT:g}%; lost: start less end), volume change start to end (limit "
+             f"{100 * VOLUME_LIMIT:g}%); a study's `conservation.png` draws its cases' energy over time.", "",
+             _md_row(["case", "study", "scene", "ran to", "energy rise", "energy lost", "volume change",
+                      "within the limits"]),
+             _md_row(["---"] * 8)]
+    for c in cases:
+        if c.result is None:
+            continue
+        lines.append(_md_row([c.case.case_id, c.case.study, case_name(c), f"t = {c.result.t.values[-1] / c.tau:.1f} τ",
+                              f"{100 * c.metric('energy_rise'):.2f}%",
+                              f"{100 * c.metric('energy_loss'):.1f}%", f"{100 * c.metric('volume_change'):+.2f}%",
+                              "yes" if within_limits(c) else "no"]))
+    return lines
+
+
+def write_conservation_table(cases: list[StoredCase], folder, name: str) -> list:
+    """conservation.md over a suite's parts: each case's energy and volume against the limits."""
+    path = folder / "conservation.md"
+    folder.mkdir(parents=True, exist_ok=True)
+    lines = conservation_lines(cases, f"# Conservation of suite `{name}`")[1:]
+    missing = [f"- `{c.case.case_id}` ({c.case.study}, {c.label() or '-'}): {c.status}"
+               + (f" ({c.record['reason'][:160]})" if c.record.get("reason") else "") for c in cases if c.result is None]
+    lines += ["", "## Cases without a result", ""] + (missing or ["none"])
+    path.write_text("\n".join(lines) + "\n")
+    return [path]
