@@ -16,6 +16,7 @@ from .style import colours, figure, mark_gaps
 
 ENERGY_RISE_LIMIT = 0.01  # of the wave's energy: the largest rise of the fluid's energy above its start
 VOLUME_LIMIT = 0.005      # relative change of the water's volume (surface-height integral), start to end
+FLOOR = -60.0             # %: the energy axis's lower end when a case falls further
 
 
 def wave_energy(c: StoredCase) -> float:
@@ -51,16 +52,23 @@ def fig_conservation(cases: list[StoredCase]):
     rise limit; each case's volume change in its label."""
     done = [c for c in cases if c.result is not None]
     fig, ax = figure(figsize=(7.5, 4.2))
+    low = 0.0
     for c, colour in zip(done, colours(len(done))):
-        ax.plot(c.result.t.values / c.tau, 100.0 * energy_drift(c), color=colour, lw=1.1,
-                label=f"{case_name(c)}: volume {100 * c.metric('volume_change'):+.2f}%",
+        drift = 100.0 * energy_drift(c)
+        low = min(low, drift.min())
+        ax.plot(c.result.t.values / c.tau, drift, color=colour, lw=1.1,
+                label=f"{case_name(c)}: rise {100 * c.metric('energy_rise'):.1f}%, lost "
+                      f"{100 * c.metric('energy_loss'):.0f}%, volume {100 * c.metric('volume_change'):+.2f}%",
                 gid=f"energy {c.case.case_id}")
     ax.axhline(100.0 * ENERGY_RISE_LIMIT, color="firebrick", ls="--", lw=1.0,
                label=f"limit: a rise of {100 * ENERGY_RISE_LIMIT:g}% of the wave's energy", gid="rise_limit")
     ax.axhline(0.0, color="k", lw=0.6)
+    # a small wave in a long flume can lose several times its energy to the scheme's
+    # dissipation: the axis stops at FLOOR, the label still gives the loss
+    ax.set_ylim(bottom=max(low * 1.05, FLOOR) if low < 0.0 else -1.0)
     ax.set(xlabel="t / τ,  τ = √(d/g)", ylabel="(E(t) − E(0)) / E_wave  (%)",
            title="Energy of the fluid (kinetic + potential) against its start: drift and dissipation")
-    ax.legend(loc="lower left", fontsize=7, ncol=1 + len(done) // 6)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=7, ncol=2, frameon=False)
     mark_gaps(fig, gaps(cases))
     return fig
 
