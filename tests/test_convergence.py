@@ -70,7 +70,8 @@ def test_a_suite_ends_in_a_trade_report_of_error_against_cost(tmp_path, monkeypa
     for name in ("trade.png", "trade.pdf", "trade.md", "trade.csv", "convergence.csv", "conservation.md"):
         assert (folder / name).stat().st_size > 300, name
     # the suite's conservation table has a row per case of every part (the shared C = 0.1 case in each)
-    rows = [r for r in (folder / "conservation.md").read_text().splitlines() if r.startswith("| ") and "mini_trade-" in r]
+    rows = [r for r in (folder / "conservation.md").read_text().splitlines()
+            if r.startswith("| ") and "mini_trade-" in r]
     assert sorted(r.split(" | ")[1] for r in rows) == ["mini_trade-courant"] * 2 + ["mini_trade-ladder"] * 3
     trade = pd.read_csv(folder / "trade.csv")
     celerity = trade[trade.metric == "celerity / sqrt(g d)"]

@@ -44,12 +44,13 @@ def case_name(c: StoredCase) -> str:
 
 
 def within_limits(c: StoredCase) -> bool:
+    """Whether a case's energy rise and volume change hold ``ENERGY_RISE_LIMIT`` and ``VOLUME_LIMIT``."""
     return c.metric("energy_rise") <= ENERGY_RISE_LIMIT and abs(c.metric("volume_change")) <= VOLUME_LIMIT
 
 
 def fig_conservation(cases: list[StoredCase]):
     """The fluid's energy over time in % of the wave's energy, every finished case, with the
-    rise limit; each case's volume change in its label."""
+    rise limit; each case's rise, loss and volume change in its label."""
     done = [c for c in cases if c.result is not None]
     fig, ax = figure(figsize=(7.5, 4.2))
     low = 0.0
@@ -63,8 +64,8 @@ def fig_conservation(cases: list[StoredCase]):
     ax.axhline(100.0 * ENERGY_RISE_LIMIT, color="firebrick", ls="--", lw=1.0,
                label=f"limit: a rise of {100 * ENERGY_RISE_LIMIT:g}% of the wave's energy", gid="rise_limit")
     ax.axhline(0.0, color="k", lw=0.6)
-    # a small wave in a long flume can lose several times its energy to the scheme's
-    # dissipation: the axis stops at FLOOR, the label still gives the loss
+    # a small wave in a long flume can lose several times its energy (a fall of the level by
+    # a tenth of a percent is worth that much): the axis stops at FLOOR, the label gives the loss
     ax.set_ylim(bottom=max(low * 1.05, FLOOR) if low < 0.0 else -1.0)
     ax.set(xlabel="t / τ,  τ = √(d/g)", ylabel="(E(t) − E(0)) / E_wave  (%)",
            title="Energy of the fluid (kinetic + potential) against its start: drift and dissipation")
@@ -100,7 +101,8 @@ def write_conservation_table(cases: list[StoredCase], folder, name: str) -> list
     folder.mkdir(parents=True, exist_ok=True)
     lines = conservation_lines(cases, f"# Conservation of suite `{name}`")[1:]
     missing = [f"- `{c.case.case_id}` ({c.case.study}, {c.label() or '-'}): {c.status}"
-               + (f" ({c.record['reason'][:160]})" if c.record.get("reason") else "") for c in cases if c.result is None]
+               + (f" ({c.record['reason'][:160]})" if c.record.get("reason") else "")
+               for c in cases if c.result is None]
     lines += ["", "## Cases without a result", ""] + (missing or ["none"])
     path.write_text("\n".join(lines) + "\n")
     return [path]
