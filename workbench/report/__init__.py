@@ -18,12 +18,12 @@ from pathlib import Path
 
 from .. import store
 from .animation import animate_case
-from .conservation import fig_conservation, write_conservation_table
+from .conservation import fig_conservation
 from .curtain import (epsilons, fig4_curtain_snapshots, fig5_transmitted_profiles, fig6_coefficients,
                       fig_curtain_force)
 from .stored import stored_cases
 from .style import save
-from .summary import write_summary
+from .summary import write_conservation_table, write_summary
 from .trade import write_trade_report
 from .wall import fig2_wall_runup, fig3_wall_force
 

@@ -1,7 +1,7 @@
 """Conservation of every case of a study, for every scene kind: the fluid's energy over time
 (drift and dissipation) and the water's volume, against the limits a run must hold
 (the trade issue's extremes: the energy never more than 1% of the wave's energy above its
-start, the volume within 0.5% of its start).
+start, the volume within 0.5% of its start). The tables of it are ``summary``'s.
 
     conservation     (E(t) - E(0)) / E_wave against t/tau, one line per case, the rise
                      limit drawn; E = kinetic + potential energy of the fluid (bed datum),
@@ -72,37 +72,3 @@ def fig_conservation(cases: list[StoredCase]):
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=7, ncol=2, frameon=False)
     mark_gaps(fig, gaps(cases))
     return fig
-
-
-def conservation_lines(cases: list[StoredCase], heading: str = "## Conservation") -> list[str]:
-    """The summary's conservation section: each finished case's energy rise and loss and
-    volume change, and whether it holds the limits."""
-    from .summary import _md_row
-    lines = ["", heading, "",
-             f"Energy in % of the wave's energy (rise: the largest excess over the start, limit "
-             f"{100 * ENERGY_RISE_LIMIT:g}%; lost: start less end), volume change start to end (limit "
-             f"{100 * VOLUME_LIMIT:g}%); a study's `conservation.png` draws its cases' energy over time.", "",
-             _md_row(["case", "study", "scene", "ran to", "energy rise", "energy lost", "volume change",
-                      "within the limits"]),
-             _md_row(["---"] * 8)]
-    for c in cases:
-        if c.result is None:
-            continue
-        lines.append(_md_row([c.case.case_id, c.case.study, case_name(c), f"t = {c.result.t.values[-1] / c.tau:.1f} τ",
-                              f"{100 * c.metric('energy_rise'):.2f}%",
-                              f"{100 * c.metric('energy_loss'):.1f}%", f"{100 * c.metric('volume_change'):+.2f}%",
-                              "yes" if within_limits(c) else "no"]))
-    return lines
-
-
-def write_conservation_table(cases: list[StoredCase], folder, name: str) -> list:
-    """conservation.md over a suite's parts: each case's energy and volume against the limits."""
-    path = folder / "conservation.md"
-    folder.mkdir(parents=True, exist_ok=True)
-    lines = conservation_lines(cases, f"# Conservation of suite `{name}`")[1:]
-    missing = [f"- `{c.case.case_id}` ({c.case.study}, {c.label() or '-'}): {c.status}"
-               + (f" ({c.record['reason'][:160]})" if c.record.get("reason") else "")
-               for c in cases if c.result is None]
-    lines += ["", "## Cases without a result", ""] + (missing or ["none"])
-    path.write_text("\n".join(lines) + "\n")
-    return [path]

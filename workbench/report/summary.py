@@ -12,7 +12,7 @@ from .. import store
 from ..convergence import stored_rows
 from ..references import PAPER_EPSILON, PAPER_KT, exact_froude, runup_su_mirie, wiegel_kt
 from ..tables import case_table
-from .conservation import conservation_lines
+from .conservation import ENERGY_RISE_LIMIT, VOLUME_LIMIT, case_name, within_limits
 from .stored import StoredCase
 
 
@@ -59,15 +59,49 @@ def write_summary(root, study, cases: list[StoredCase], folder: Path) -> list[Pa
                                   "-" if not np.isfinite(diff) else f"{100 * diff:+.1f}%", source]))
     lines += conservation_lines(cases)
     lines += _convergence_lines(root, study)
-    missing = [c for c in cases if c.result is None]
-    lines += ["", "## Cases without a result", ""]
-    lines += [f"- `{c.case.case_id}` {c.label()}: {c.status}"
-              + (f" ({c.record.get('reason', '')[:160]})" if c.record.get("reason") else "") for c in missing]
-    if not missing:
-        lines.append("none: every case of the grid has a result")
+    lines += missing_lines(cases, lambda c: c.label(), "none: every case of the grid has a result")
     md = folder / "summary.md"
     md.write_text("\n".join(lines) + "\n")
     return [csv, md]
+
+
+def missing_lines(cases: list[StoredCase], describe, none: str) -> list[str]:
+    """The section naming every case without a result: its id, ``describe(case)``, its status
+    and the reason its record gives; ``none`` when there is no such case."""
+    lines = [f"- `{c.case.case_id}` {describe(c)}: {c.status}"
+             + (f" ({c.record.get('reason', '')[:160]})" if c.record.get("reason") else "")
+             for c in cases if c.result is None]
+    return ["", "## Cases without a result", ""] + (lines or [none])
+
+
+def conservation_lines(cases: list[StoredCase], heading: str = "## Conservation") -> list[str]:
+    """The conservation section: each finished case's energy rise and loss and volume
+    change (``conservation``), and whether it holds the limits."""
+    lines = ["", heading, "",
+             f"Energy in % of the wave's energy (rise: the largest excess over the start, limit "
+             f"{100 * ENERGY_RISE_LIMIT:g}%; lost: start less end), volume change start to end (limit "
+             f"{100 * VOLUME_LIMIT:g}%); a study's `conservation.png` draws its cases' energy over time.", "",
+             _md_row(["case", "study", "scene", "ran to", "energy rise", "energy lost", "volume change",
+                      "within the limits"]),
+             _md_row(["---"] * 8)]
+    for c in cases:
+        if c.result is None:
+            continue
+        lines.append(_md_row([c.case.case_id, c.case.study, case_name(c), f"t = {c.result.t.values[-1] / c.tau:.1f} τ",
+                              f"{100 * c.metric('energy_rise'):.2f}%",
+                              f"{100 * c.metric('energy_loss'):.1f}%", f"{100 * c.metric('volume_change'):+.2f}%",
+                              "yes" if within_limits(c) else "no"]))
+    return lines
+
+
+def write_conservation_table(cases: list[StoredCase], folder: Path, name: str) -> list[Path]:
+    """conservation.md over a suite's parts: each case's energy and volume against the limits."""
+    path = folder / "conservation.md"
+    folder.mkdir(parents=True, exist_ok=True)
+    lines = conservation_lines(cases, f"# Conservation of suite `{name}`")[1:]
+    lines += missing_lines(cases, lambda c: f"({c.case.study}, {c.label() or '-'})", "none")
+    path.write_text("\n".join(lines) + "\n")
+    return [path]
 
 
 def _convergence_lines(root, study) -> list[str]:
