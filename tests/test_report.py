@@ -167,3 +167,34 @@ def test_knobs_on_one_spot_share_a_label_and_others_keep_theirs():
     labels = dict(knob_labels(points))
     assert labels == {"L/m 7.2, 8, 8.8": (1.0, 0.101), "L/m 9": (1.0, 0.5), "C 0.2": (5.0, 0.2),
                       "C 0.05": (15.0, 0.05)}
+
+
+def test_force_ladder_draws_each_rungs_stored_force_and_its_maximum():
+    """The trade report's curtain-force figure over the kept ladder (benchmarks/results):
+    each rung's line is the running mean over tau/4 of its stored force, its marked maximum
+    is the stored F_max, and the dashed line is the ladder's estimate of F_max."""
+    from pathlib import Path
+
+    from workbench.convergence import richardson
+    from workbench.report.trade import fig_force_ladder
+    from workbench.study import load_studies
+
+    root = Path(__file__).parents[1] / "benchmarks" / "results" / "trade_runs"
+    study, = load_studies("resolution_tradeoff", parts=["curtain_ladder"])
+    cases = [c for c in stored_cases(root, study) if c.complete]
+    fig = fig_force_ladder(cases)
+    deep = [c for c in cases if c.case.values["epsilon"] == 0.6 and c.case.values["immersion"] == 0.75]
+    ax = next(a for a in fig.axes if a.get_title().startswith("curtain eps 0.6 d_immer/d 0.75"))
+    lines = {line.get_gid(): line for line in ax.lines if line.get_gid()}
+    assert len(deep) >= 3 and {f"mean d/{c.depth / c.record['l0']:.0f}" for c in deep} <= set(lines)
+    for c in deep:
+        line = lines[f"mean d/{c.depth / c.record['l0']:.0f}"]
+        f = c.result.force.values / (1000 * 9.81 * 0.04)
+        np.testing.assert_allclose(line.get_ydata(), running_mean(c.result.t.values, f, c.tau / 4))
+        np.testing.assert_allclose(line.get_ydata().max(), float(c.result.force_max) / (1000 * 9.81 * 0.04))
+    finest = min(deep, key=lambda c: c.record["l0"])
+    raw = lines[f"raw d/{finest.depth / finest.record['l0']:.0f}"]
+    np.testing.assert_allclose(raw.get_ydata(), finest.result.force.values / (1000 * 9.81 * 0.04))
+    conv = richardson([c.record["l0"] / c.depth for c in deep], [float(c.result.force_max) / 392.4 for c in deep])
+    np.testing.assert_allclose(lines["estimate"].get_ydata()[0], conv.estimate)
+    assert len([a for a in fig.axes if a.get_title().startswith("curtain eps")]) == 4

@@ -9,6 +9,12 @@ convergence.csv).
                      ladder of spacings; the presets' spacings marked (draft d/12, paper
                      d/20, fine d/40); the knobs (Courant number, h/l0, PPE tolerance) as
                      crosses beside the paper point they vary.
+    force_ladder     the curtain's force over the ladder: for each curtain, the net force
+                     F/(rho g d^2) against t/tau at every spacing (its running mean over
+                     tau/4, whose maximum is F_max; the finest rung's raw per-step series
+                     beneath), the ladder's Richardson estimate of F_max +- its error bar
+                     beside them. Shows whether the force history converges, not only
+                     its maximum.
 """
 from __future__ import annotations
 
@@ -19,8 +25,9 @@ from matplotlib.ticker import NullFormatter
 
 from solver.scene import FIDELITY_DEPTH_FRACTION
 
-from ..trade import trade_table
-from .style import colours, figure, save
+from ..analysis import running_mean
+from ..trade import METRICS, groups, group_label, ladder_convergence, trade_table
+from .style import RAW_ALPHA, colours, figure, save
 from .summary import _fmt, _md_row
 
 FLOOR = 1e-4  # errors below this are drawn on it (a log axis has no zero)
@@ -106,6 +113,50 @@ def fig_trade(errors):
     return fig
 
 
+def fig_force_ladder(cases):
+    """The curtain's force over the ladder of spacings, a panel per curtain (module doc)."""
+    force = next(m for m in METRICS["curtain"] if m.name == "force")
+    ladders = [(key, entry["ladder"]) for key, entry in groups(cases).items()
+               if key[0] == "curtain" and len(entry["ladder"]) > 1]
+    ncol = min(2, max(1, len(ladders)))
+    nrow = max(1, -(-len(ladders) // ncol))
+    fig, axes = figure(nrow, ncol, figsize=(7.2 * ncol, 3.4 * nrow), squeeze=False)
+    for ax, (key, ladder) in zip(axes.flat, ladders):
+        rungs = sorted(ladder, key=lambda c: -c.record["l0"])  # coarse to fine
+        spans = []
+        for c, colour in zip(rungs, colours(len(rungs))):
+            t = c.result.t.values
+            f = c.result.force.values / c.rho_g_d2
+            mean = running_mean(t, f, 0.25 * c.tau)
+            layers = c.depth / c.record["l0"]
+            if c is rungs[-1]:
+                ax.plot(t / c.tau, f, color=colour, lw=0.4, alpha=RAW_ALPHA, gid=f"raw d/{layers:.0f}",
+                        label=f"d/{layers:.0f} raw, every step")
+            ax.plot(t / c.tau, mean, color=colour, lw=1.2, gid=f"mean d/{layers:.0f}",
+                    label=f"d/{layers:.0f}: F_max {force.value(c):.3f}")
+            i = int(np.nanargmax(mean))
+            ax.plot(t[i] / c.tau, mean[i], "o", color=colour, ms=3.5)
+            loaded = t[mean > 0.25 * mean[i]]
+            spans.append((loaded.min() / c.tau, loaded.max() / c.tau))
+        conv = ladder_convergence(ladder, force)
+        lo, hi = conv.estimate - conv.error_bar, conv.estimate + conv.error_bar
+        ax.axhspan(lo, hi, color="grey", alpha=0.2, gid="estimate band")
+        ax.axhline(conv.estimate, color="black", ls="--", lw=0.9, gid="estimate",
+                   label=(f"Richardson F_max {conv.estimate:.3f} ± {conv.error_bar:.3f}" if conv.observed else
+                          f"no order: finest F_max {conv.estimate:.3f} ± {conv.error_bar:.3f}"))
+        ax.set_xlim(min(s[0] for s in spans) - 1.5, max(s[1] for s in spans) + 1.5)
+        ax.set(title=group_label(key), xlabel="t / τ,  τ = √(d/g)", ylabel="F / (ρ g d²)")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)
+    for ax in list(axes.flat)[len(ladders):]:
+        ax.text(0.5, 0.5, "no curtain ladder of two spacings or more", transform=ax.transAxes, ha="center",
+                color="grey")
+        ax.set_axis_off()
+    fig.suptitle("Net horizontal force on the curtain over the ladder of spacings: running mean over τ/4 "
+                 "(dot: its maximum, F_max) and the finest spacing's raw series", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def _short(group: str) -> str:
     return group.split(" (d =")[0].split(" ", 1)[1]
 
@@ -145,4 +196,6 @@ def write_trade_report(cases, folder: Path, meta: dict) -> list[Path]:
     errors, convergence = trade_table(cases)
     written = write_trade_tables(errors, convergence, folder)
     title = f"speed-accuracy trade of {meta['study']}"
-    return written + save(fig_trade(errors), folder, "trade", dict(meta, title=title))
+    return (written + save(fig_trade(errors), folder, "trade", dict(meta, title=title))
+            + save(fig_force_ladder(cases), folder, "force_ladder",
+                   dict(meta, title=f"curtain force over the ladder of {meta['study']}")))
