@@ -22,12 +22,13 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity
 
     The laminar viscous term is Eq. (17) with mu = rho0 nu0 and densities rho0 (its
     density factors differ from rho0 by the ~1% the projection allows; nu0 = 1e-6 m2/s
-    makes the whole term small). Walls and dummies have u = 0 (no slip)."""
+    makes the whole term small). Walls and dummies have u = 0 (no slip). With nu0 = 0 the
+    pairs are not read (the term is zero): the step is cheaper by this pass."""
     for a in numba.prange(n_fluid):
         weighted = weight[a, -1] != 0.0
         ax = 0.0
         ay = -gravity
-        for k in range(count[a]):
+        for k in range(count[a] if nu > 0.0 else 0):
             b = table[a, k]
             dx = x[a] - x[b]
             dy = y[a] - y[b]

@@ -144,8 +144,8 @@ class ISPHState:
         rate = min(1.0, num.courant / num.rate_courant) if num.rate_courant > 0.0 else 1.0
         neumann = 0.0 if paper_walls else rate * num.rho0 / dt        # Neumann: dP/dn = rho0 u*.n/dt
         tangent = 0.0 if paper_walls else num.rho0  # ... and the last step's grad P on a wall's tangent
-        if self.fresh_table:
-            self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t)
+        if self.fresh_table and num.viscosity > 0.0:
+            self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t) for the viscous term
         # The predictor's viscous term uses the table of r* of the step before (within a
         # fifth of l0 of r(t)); every later pass uses a table at r*, within exactly 2h.
         predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, self.weight, h,
