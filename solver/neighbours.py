@@ -78,7 +78,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``; the
     last column of ``weight`` (one wider than ``table``) is 1 where a's row holds a weight
     below 1, else 0, so that the operators read the weights of those rows only
-    (``row_weight``); returns ``(count, ok)``, ok False when a row overflowed (particles
+    (``row_weight``), and only those rows' weights are written; returns ``(count, ok)``, ok False when a row overflowed (particles
     clumped together: a blow-up)."""
     n = x.size
     xmin, ymin = x.min(), y.min()
@@ -123,9 +123,11 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
                             overflow[a] = True
                             break
                         table[a, k] = b
-                        weight[a, k] = w
-                        if w < 1.0:
+                        if w < 1.0 and partial == 0.0:
                             partial = 1.0
+                            weight[a, :k] = 1.0  # the row's weights so far, written once it needs them
+                        if partial != 0.0:
+                            weight[a, k] = w
                         k += 1
         count[a] = k
         weight[a, max_nb] = partial

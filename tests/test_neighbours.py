@@ -18,14 +18,17 @@ def curtain_particles(immersion):
 
 
 def neighbour_pairs(scene, p, band=None):
-    """The neighbour pairs (a, b) and their weights, with the scene's tip band or ``band`` (m)."""
+    """The neighbour pairs (a, b) and their weights as the operators read them
+    (``row_weight``: a row without a weight below 1 reads 1), with the scene's tip band or
+    ``band`` (m)."""
     radius = 2.0 * scene.numerics.h_over_l0 * scene.spacing
     band = scene.numerics.tip_band * scene.spacing if band is None else band
     table, weight = neighbour_table(p.x.size)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, band,
                                  scene.numerics.tip_crossing * scene.spacing, radius, table, weight)
     assert ok
-    return radius, {(a, int(table[a, k])): weight[a, k] for a in range(p.n_active) for k in range(count[a])}
+    return radius, {(a, int(table[a, k])): weight[a, k] if weight[a, -1] else 1.0
+                    for a in range(p.n_active) for k in range(count[a])}
 
 
 def test_cell_list_finds_every_pair_within_the_kernel_away_from_the_curtain():
