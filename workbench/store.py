@@ -163,8 +163,8 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
     reads it), the ``latest`` of each kind by end time (the code and machine as they are):
 
         "us":       {spacing_key(kind, d, l0, h_over_l0): {case id: us per particle-step}}
-        "speed":    {(scene kind, epsilon): {case id: the fastest speed the time step
-                    followed, C l0 n_steps / duration, over eps sqrt(g d)}}
+        "speed":    {(scene kind, epsilon, d/l0): {case id: the fastest speed the time
+                    step followed, C l0 n_steps / duration, over eps sqrt(g d)}}
         "overhead": {case id: the case's wall time over its solver time (set-up, analysis,
                     writing)}
     """
@@ -185,7 +185,9 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
             courant = point.get("courant", solver.Numerics().courant)
             speed = courant * rec["l0"] * rec["n_steps"] / point["duration"]
             wave = point["epsilon"] * np.sqrt(point.get("gravity", 9.81) * point["depth"])
-            found["speed"].setdefault((point["kind"], round(point["epsilon"], 9)), []).append(key + (speed / wave,))
+            layers = round(float(point["depth"]) / float(rec["l0"]), 6)
+            found["speed"].setdefault((point["kind"], round(point["epsilon"], 9), layers), []).append(
+                key + (speed / wave,))
     out = {name: {k: {cid: v for _, cid, v in sorted(runs)[-latest:]} for k, runs in table.items()}
            for name, table in found.items()}
     out["overhead"] = out["overhead"].get(None, {})

@@ -507,11 +507,34 @@ def step_cost_us(layers: float, measured: list | tuple = (), h_over_l0: float = 
     return pairs * float(np.exp(us[k] + (us[k + 1] - us[k]) * (x - n[k]) / (n[k + 1] - n[k])))
 
 
+def wave_speed(kind: str, eps: float, layers: float, measured: dict) -> float:
+    """The time-step speed over eps sqrt(g d) of a case of ``kind`` and ``eps`` at d/l0 =
+    ``layers``: the median of ``measured`` ({d/l0: [speeds of done cases]}) at these layers;
+    else, with done cases at two spacings or more, their medians fitted by a power of d/l0
+    (the fastest particle speeds up as the spacing resolves the flow: over the curtain
+    ladder, 1.27 at d/12 to 1.68 at d/40 under the deep curtain at eps 0.3) and taken at
+    ``layers`` where the fit rises with d/l0; else the median at the nearest spacing done;
+    else ``WAVE_SPEED_PER_EPSILON``."""
+    medians = {n: float(np.median(v)) for n, v in measured.items() if len(v)}
+    if not medians:
+        return WAVE_SPEED_PER_EPSILON[kind]
+    key = round(float(layers), 6)
+    if key in medians:
+        return medians[key]
+    n, k = np.log(np.array(sorted(medians.items()))).T
+    if n.size >= 2:
+        slope, offset = np.polyfit(n, k, 1)
+        if slope > 0.0:
+            return float(np.exp(offset + slope * np.log(layers)))
+    return float(np.exp(k[np.argmin(np.abs(n - np.log(layers)))]))
+
+
 def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     """Particles, steps and core-seconds a case will take: the particles counted as the
     scene builds them; the steps from the time-step limit dt = C l0 / V (Eq. 18) with V the
     larger of k eps sqrt(g d) and the floor sqrt(g l0), k measured on the workspace's done
-    cases of this kind and eps (else ``WAVE_SPEED_PER_EPSILON``); the cost of a
+    cases of this kind and eps at this spacing, or fitted over their spacings
+    (``wave_speed``); the cost of a
     particle-step from its done cases at this spacing and smoothing length (else
     ``step_cost_us``' defaults); and their
     wall time over solver time (else ``OVERHEAD``). ``measured``: ``store.measured_costs``;
@@ -525,8 +548,8 @@ def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     def others(table: dict) -> list:
         return [v for cid, v in table.items() if cid != case.case_id]
 
-    ratios = others(measured.get("speed", {}).get((case.kind, round(eps, 9)), {}))
-    k = float(np.median(ratios)) if ratios else WAVE_SPEED_PER_EPSILON[case.kind]
+    k = wave_speed(case.kind, eps, d / l0, {key[2]: others(table) for key, table in measured.get("speed", {}).items()
+                                         if key[:2] == (case.kind, round(eps, 9))})
     speed = max(k * eps * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(np.ceil(case.duration / (scene.numerics.courant * l0 / speed)))
     h_over_l0 = scene.numerics.h_over_l0
