@@ -78,8 +78,8 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``; the
     last column of ``weight`` (one wider than ``table``) is 1 where a's row holds a weight
     below 1, else 0, so that the operators read the weights of those rows only
-    (``row_weight``), and only those rows' weights are written; returns ``(count, ok)``, ok False when a row overflowed (particles
-    clumped together: a blow-up)."""
+    (``row_weight``), and only those rows' weights are written; returns ``(count, ok)``,
+    ok False when a row overflowed (particles clumped together: a blow-up)."""
     n = x.size
     xmin, ymin = x.min(), y.min()
     ncx = int((x.max() - xmin) / radius) + 1

@@ -326,9 +326,9 @@ def test_the_time_step_speed_of_a_finer_spacing_follows_the_ladders_trend():
     resolves faster flow and takes more steps), else the nearest spacing's."""
     from workbench.study import WAVE_SPEED_PER_EPSILON, wave_speed
     rising = {12.0: [0.95, 0.97], 20.0: [1.10], 28.0: [1.18]}  # the curtain ladder at eps 0.6
-    at40 = wave_speed("curtain", 0.6, 40.0, rising)
+    at40 = wave_speed("curtain", 40.0, rising)
     assert 1.25 < at40 < 1.33  # the d/40 run's was 1.29; the median of all would say 1.10
-    assert wave_speed("curtain", 0.6, 20.0, rising) == 1.10
+    assert wave_speed("curtain", 20.0, rising) == 1.10
     falling = {8.0: [1.18], 10.0: [1.05], 20.0: [0.93], 30.0: [0.95]}  # the wall ladder at eps 0.3
-    assert wave_speed("wall", 0.3, 40.0, falling) == 0.95
-    assert wave_speed("wall", 0.3, 40.0, {}) == WAVE_SPEED_PER_EPSILON["wall"]
+    assert wave_speed("wall", 40.0, falling) == 0.95
+    assert wave_speed("wall", 40.0, {}) == WAVE_SPEED_PER_EPSILON["wall"]

@@ -507,9 +507,10 @@ def step_cost_us(layers: float, measured: list | tuple = (), h_over_l0: float = 
     return pairs * float(np.exp(us[k] + (us[k + 1] - us[k]) * (x - n[k]) / (n[k + 1] - n[k])))
 
 
-def wave_speed(kind: str, eps: float, layers: float, measured: dict) -> float:
-    """The time-step speed over eps sqrt(g d) of a case of ``kind`` and ``eps`` at d/l0 =
-    ``layers``: the median of ``measured`` ({d/l0: [speeds of done cases]}) at these layers;
+def wave_speed(kind: str, layers: float, measured: dict) -> float:
+    """The time-step speed over eps sqrt(g d) of a case of scene ``kind`` at d/l0 =
+    ``layers``: the median of ``measured`` ({d/l0: [speeds of its kind's and eps's done
+    cases]}) at these layers;
     else, with done cases at two spacings or more, their medians fitted by a power of d/l0
     (the fastest particle speeds up as the spacing resolves the flow: over the curtain
     ladder, 1.27 at d/12 to 1.68 at d/40 under the deep curtain at eps 0.3) and taken at
@@ -548,8 +549,8 @@ def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     def others(table: dict) -> list:
         return [v for cid, v in table.items() if cid != case.case_id]
 
-    k = wave_speed(case.kind, eps, d / l0, {key[2]: others(table) for key, table in measured.get("speed", {}).items()
-                                         if key[:2] == (case.kind, round(eps, 9))})
+    k = wave_speed(case.kind, d / l0, {key[2]: others(table) for key, table in measured.get("speed", {}).items()
+                                       if key[:2] == (case.kind, round(eps, 9))})
     speed = max(k * eps * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(np.ceil(case.duration / (scene.numerics.courant * l0 / speed)))
     h_over_l0 = scene.numerics.h_over_l0
