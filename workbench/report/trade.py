@@ -139,11 +139,12 @@ def fig_force_ladder(cases):
             loaded = t[mean > 0.25 * mean[i]]
             spans.append((loaded.min() / c.tau, loaded.max() / c.tau))
         conv = ladder_convergence(ladder, force)
-        lo, hi = conv.estimate - conv.error_bar, conv.estimate + conv.error_bar
-        ax.axhspan(lo, hi, color="grey", alpha=0.2, gid="estimate band")
-        ax.axhline(conv.estimate, color="black", ls="--", lw=0.9, gid="estimate",
-                   label=(f"Richardson F_max {conv.estimate:.3f} ± {conv.error_bar:.3f}" if conv.observed else
-                          f"no order: finest F_max {conv.estimate:.3f} ± {conv.error_bar:.3f}"))
+        if conv is not None:
+            ax.axhspan(conv.estimate - conv.error_bar, conv.estimate + conv.error_bar, color="grey", alpha=0.2,
+                       gid="estimate band")
+            ax.axhline(conv.estimate, color="black", ls="--", lw=0.9, gid="estimate",
+                       label=(f"Richardson F_max {conv.estimate:.3f} ± {conv.error_bar:.3f}" if conv.observed else
+                              f"no order: finest F_max {conv.estimate:.3f} ± {conv.error_bar:.3f}"))
         ax.set_xlim(min(s[0] for s in spans) - 1.5, max(s[1] for s in spans) + 1.5)
         ax.set(title=group_label(key), xlabel="t / τ,  τ = √(d/g)", ylabel="F / (ρ g d²)")
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)
