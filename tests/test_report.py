@@ -195,6 +195,6 @@ def test_force_ladder_draws_each_rungs_stored_force_and_its_maximum():
     finest = min(deep, key=lambda c: c.record["l0"])
     raw = lines[f"raw d/{finest.depth / finest.record['l0']:.0f}"]
     np.testing.assert_allclose(raw.get_ydata(), finest.result.force.values / (1000 * 9.81 * 0.04))
-    conv = richardson([c.record["l0"] / c.depth for c in deep], [float(c.result.force_max) / 392.4 for c in deep])
+    conv = richardson([c.record["l0"] / c.depth for c in deep], [float(c.result.force_max) / (1000 * 9.81 * 0.04) for c in deep])
     np.testing.assert_allclose(lines["estimate"].get_ydata()[0], conv.estimate)
     assert len([a for a in fig.axes if a.get_title().startswith("curtain eps")]) == 4
