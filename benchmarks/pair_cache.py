@@ -25,7 +25,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from speed import scenes  # noqa: E402
 
-from solver.kernel import kernel_dwdr, kernel_w  # noqa: E402
+from solver.kernel import CUBIC, kernel_dwdr, kernel_w  # noqa: E402
 from solver.particles import build_particles  # noqa: E402
 from solver.step import ISPHState  # noqa: E402
 
@@ -53,8 +53,8 @@ def pass_sums(x, y, start, nbr, h, mode, slot, w, dw, out):
                 continue
             dx, r = offset(x, y, a, nbr[k])
             if mode == 0:
-                s += kernel_w(r, h)
-                g += kernel_dwdr(r, h) / r * dx
+                s += kernel_w(r, h, CUBIC)
+                g += kernel_dwdr(r, h, CUBIC) / r * dx
             else:
                 s += r
                 g += dx / r
@@ -66,8 +66,8 @@ def fill(x, y, start, nbr, h, w, dw):
     for a in range(start.size - 1):
         for k in range(start[a], start[a + 1]):
             _, r = offset(x, y, a, nbr[k])
-            w[k] = kernel_w(r, h)
-            dw[k] = kernel_dwdr(r, h) / r
+            w[k] = kernel_w(r, h, CUBIC)
+            dw[k] = kernel_dwdr(r, h, CUBIC) / r
 
 
 def best(f, args, repeats):

@@ -2,7 +2,7 @@
 scaling with particle count and peak memory.
 
     python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2]
-                               [--h-over-l0 2.0] [--dummy-layers 3] [--viscosity 1e-6]
+                               [--h-over-l0 2.0] [--kernel cubic] [--dummy-layers 3] [--viscosity 1e-6]
     python benchmarks/speed.py --ladder [--steps 10]
 
 The first form times a whole ``solver.simulate`` run of about ``steps`` steps (probes and
@@ -11,9 +11,9 @@ thread count: the paper's curtain flume (eps = 0.3, d_immer/d = 0.5) and a
 vertical-wall flume (eps = 0.3), both d = 0.2 m. It prints us per particle-step, PCG
 iterations per step, the speed-up over one thread, the split by stage (each numba kernel
 is one call from Python, so cProfile times it) and the peak resident memory.
-``--h-over-l0``, ``--dummy-layers`` and ``--viscosity`` set those numerics (the knobs that
-set the pairs per particle, the particles behind each wall, and whether the predictor
-reads the pairs: at nu0 = 0 it does not).
+``--h-over-l0``, ``--kernel``, ``--dummy-layers`` and ``--viscosity`` set those numerics
+(the knobs that set the pairs per particle and what each costs, the particles behind each
+wall, and whether the predictor reads the pairs: at nu0 = 0 it does not).
 
 ``--ladder`` runs the wall scene over l0 = d/10 ... d/95 (about 5,000 to 330,000
 particles), one thread, each rung in a process of its own so that its peak memory is its
@@ -33,6 +33,7 @@ import numba
 import numpy as np
 
 import solver
+from solver.kernel import KERNELS
 from solver.particles import build_particles
 from solver.step import ISPHState
 
@@ -123,6 +124,8 @@ def main():
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts (default 1,2)")
     ap.add_argument("--ladder", action="store_true", help="the l0 ladder of the wall scene, one thread")
     ap.add_argument("--h-over-l0", type=float, default=2.0, help="smoothing length h / l0 (default: the paper's 2)")
+    ap.add_argument("--kernel", default="cubic", choices=list(KERNELS),
+                    help="smoothing kernel (default: the paper's cubic spline)")
     ap.add_argument("--dummy-layers", type=int, default=3, help="dummy layers behind each wall (default 3)")
     ap.add_argument("--viscosity", type=float, default=1e-6, help="laminar viscosity nu0, m2/s (default 1e-6)")
     ap.add_argument("--rung", type=int, help=argparse.SUPPRESS)
@@ -133,7 +136,8 @@ def main():
         return ladder(args.steps or 10)
     args.steps = args.steps or 60
     threads = [int(t) for t in args.threads.split(",")]
-    numerics = solver.Numerics(h_over_l0=args.h_over_l0, dummy_layers=args.dummy_layers, viscosity=args.viscosity)
+    numerics = solver.Numerics(h_over_l0=args.h_over_l0, kernel=args.kernel, dummy_layers=args.dummy_layers,
+                               viscosity=args.viscosity)
     for name, scene in scenes(fidelity=args.fidelity, numerics=numerics).items():
         one = None
         for t in threads:

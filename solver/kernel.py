@@ -1,13 +1,24 @@
-"""Cubic-spline kernel normalised in 2-D, paper Eq. (13) (Monaghan 1992); support 2h."""
+"""Smoothing kernels normalised in 2-D, both of support 2h: the paper's cubic spline, Eq. (13)
+(Monaghan 1992), and the Wendland (1995) C2 function (``Numerics.kernel``). ``kind`` is
+one of ``KERNELS``' codes; every operator passes it beside h."""
 import math
 
 import numba
 
+CUBIC = 0
+WENDLAND = 1
+KERNELS = {"cubic": CUBIC, "wendland": WENDLAND}
+
 
 @numba.njit(cache=True, inline="always")
-def kernel_w(r, h):
-    """W(r, h) of Eq. (13)."""
+def kernel_w(r, h, kind):
+    """W(r, h): Eq. (13), or Wendland C2 7/(4 pi h^2) (1 - q/2)^4 (1 + 2q), q = r/h."""
     q = r / h
+    if kind == WENDLAND:
+        if q < 2.0:
+            t = 1.0 - 0.5 * q
+            return 7.0 / (4.0 * math.pi * h * h) * t * t * t * t * (1.0 + 2.0 * q)
+        return 0.0
     sigma = 10.0 / (7.0 * math.pi * h * h)
     if q < 1.0:
         return sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
@@ -18,9 +29,14 @@ def kernel_w(r, h):
 
 
 @numba.njit(cache=True, inline="always")
-def kernel_dwdr(r, h):
-    """dW/dr of Eq. (13); grad_a W_ab = dW/dr * r_ab / |r_ab|."""
+def kernel_dwdr(r, h, kind):
+    """dW/dr of ``kernel_w``; grad_a W_ab = dW/dr * r_ab / |r_ab|."""
     q = r / h
+    if kind == WENDLAND:
+        if q < 2.0:
+            t = 1.0 - 0.5 * q
+            return -35.0 / (4.0 * math.pi * h * h * h) * q * t * t * t
+        return 0.0
     sigma = 10.0 / (7.0 * math.pi * h * h)
     if q < 1.0:
         return sigma / h * (-3.0 * q + 2.25 * q * q)

@@ -17,7 +17,7 @@ from .pressure import mirror_jump, wall_axes
 
 
 @numba.njit(cache=True, parallel=True)
-def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity, dt, us, vs, xs, ys):
+def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0, gravity, dt, us, vs, xs, ys):
     """Prediction step, Eqs (3)-(5): u* = u + (g + nu0 lap u) dt, r* = r + u* dt.
 
     The laminar viscous term is Eq. (17) with mu = rho0 nu0 and densities rho0 (its
@@ -34,7 +34,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = 2.0 * nu * row_weight(weight, a, k, weighted) * m[b] / rho0 * kernel_dwdr(r, h) / r
+                f = 2.0 * nu * row_weight(weight, a, k, weighted) * m[b] / rho0 * kernel_dwdr(r, h, kernel) / r
                 ax += f * (u[a] - u[b])
                 ay += f * (v[a] - v[b])
         us[a] = u[a] + ax * dt
@@ -44,7 +44,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, nu, rho0, gravity
 
 
 @numba.njit(cache=True, parallel=True)
-def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet, mirrored, rho0, rho, div,
+def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, kernel, wet, mirrored, rho0, rho, div,
                            now, x0, y0, rho_now):
     """One pass for the summation density, Eq. (12) (self term included), and the
     velocity divergence of the "mixed" PPE source, for fluid and wall particles; with
@@ -58,7 +58,7 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
     (exact for a uniform field, unlike the symmetric Eq. (15) near a free surface);
     mirrored boundary particles move with a and drop out of it: the wall acts through the
     PPE's Neumann condition instead."""
-    w0 = kernel_w(0.0, h)
+    w0 = kernel_w(0.0, h, kernel)
     for a in numba.prange(n_active):
         weighted = weight[a, -1] != 0.0
         s = m[a] * w0
@@ -70,13 +70,13 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, wet
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             mb = row_weight(weight, a, k, weighted) * m[b]
-            s += wet[b] * mb * kernel_w(r, h)
+            s += wet[b] * mb * kernel_w(r, h, kernel)
             if now:
                 dx0 = x0[a] - x0[b]
                 dy0 = y0[a] - y0[b]
-                s0 += wet[b] * mb * kernel_w(math.sqrt(dx0 * dx0 + dy0 * dy0), h)
+                s0 += wet[b] * mb * kernel_w(math.sqrt(dx0 * dx0 + dy0 * dy0), h, kernel)
             if not mirrored[b] and r > 1e-12:
-                f = mb / rho0 * kernel_dwdr(r, h) / r
+                f = mb / rho0 * kernel_dwdr(r, h, kernel) / r
                 dv += f * ((u[b] - u[a]) * dx + (v[b] - v[a]) * dy)
         rho[a] = s
         div[a] = dv
@@ -180,8 +180,8 @@ def renormalise(mxx, mxy, myx, myy, sx, sy):
 
 
 @numba.njit(cache=True, parallel=True)
-def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, corrected, rho0, mirrored, normal, side,
-                      curtain, us, vs, neumann, tangent, wet, gx, gy):
+def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel, corrected, rho0, mirrored, normal,
+                      side, curtain, us, vs, neumann, tangent, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
     ``corrected`` the difference form sum_b V_b (P_b - P_a) grad W renormalised by the
     kernel's first moment (Bonet & Lok 1999), with V_b = m_b/rho0 and divided by rho0.
@@ -206,7 +206,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, correct
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                dw = kernel_dwdr(r, h) / r
+                dw = kernel_dwdr(r, h, kernel) / r
                 pb = p[b]
                 if mirrored[b]:
                     nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
@@ -252,7 +252,7 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
 
 
 @numba.njit(cache=True, parallel=True)
-def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, weight, h, rho0, out):
+def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, weight, h, kernel, rho0, out):
     """Pressure of wall particles from their fluid neighbours: the Shepard average of
     P_f + grad P_f . (r_w - r_f) with the fluid's pressure gradient (rho0 gx, rho0 gy) of
     this step (Adami et al. 2012 take grad P = rho0 g, which misses the dynamic part);
@@ -271,7 +271,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, 
                 continue
             dx = x[a] - x[b]
             dy = y[a] - y[b]
-            w = row_weight(weight, a, j, weighted) * kernel_w(math.sqrt(dx * dx + dy * dy), h)
+            w = row_weight(weight, a, j, weighted) * kernel_w(math.sqrt(dx * dx + dy * dy), h, kernel)
             if side[a] != 0:
                 w *= wall_axes(0.0, 0.0, side[a], x[b], y[b], curtain)[0]
             s += w * (p[b] + rho0 * (gx[b] * dx + gy[b] * dy))
@@ -280,7 +280,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, 
 
 
 @numba.njit(cache=True, parallel=True)
-def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coefficient, rho0):
+def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, coefficient, rho0):
     """Particle shifting (Lind et al. 2012): r_a -= D grad C_a with C the kernel sum
     sum_b (m_b/rho0) W_ab and D = coefficient * h^2, which moves particles from crowded to
     sparse regions and keeps the distribution regular. Particles on or next to the free
@@ -304,7 +304,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coeffici
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = row_weight(weight, a, k, weighted) * m[b] / rho0 * kernel_dwdr(r, h) / r
+                f = row_weight(weight, a, k, weighted) * m[b] / rho0 * kernel_dwdr(r, h, kernel) / r
                 gx += f * dx
                 gy += f * dy
         if not near_surface:
@@ -316,7 +316,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, surface, coeffici
 
 
 @numba.njit(cache=True, parallel=True)
-def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, surface, strength, rho0):
+def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, surface, strength, rho0):
     """Free-surface velocity filter: u_a += strength (u~_a - u_a) on the free-surface
     particles, with u~_a the value at r_a of the linear field that fits the fluid
     neighbours (their Shepard average, less the renormalised velocity gradient times the
@@ -351,14 +351,14 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, sur
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             vb = row_weight(weight, a, k, weighted) * m[b] / rho0
-            w = vb * kernel_w(r, h)
+            w = vb * kernel_w(r, h, kernel)
             su += w * (u[b] - u[a])
             sv += w * (v[b] - v[a])
             sw += w
             rx -= w * dx
             ry -= w * dy
             if r > 1e-12:
-                dw = vb * kernel_dwdr(r, h) / r
+                dw = vb * kernel_dwdr(r, h, kernel) / r
                 gux += (u[b] - u[a]) * dw * dx
                 guy += (u[b] - u[a]) * dw * dy
                 gvx += (v[b] - v[a]) * dw * dx

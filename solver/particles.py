@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .kernel import kernel_w
+from .kernel import KERNELS, kernel_w
 from .scene import Curtain, Scene, VerticalWall
 from .waves import exact_solitary_wave
 
@@ -55,13 +55,13 @@ class Particles:
         return self.x.size
 
 
-def lattice_mass(l0: float, h: float, rho0: float) -> float:
+def lattice_mass(l0: float, h: float, kernel: int, rho0: float) -> float:
     """Mass of a particle of a square lattice of spacing l0 whose summation density (12)
     is exactly rho0 (the kernel sum of a discrete lattice is not exactly 1/l0^2)."""
     n = int(np.ceil(2 * h / l0)) + 1
     i = np.arange(-n, n + 1) * l0
     xx, yy = np.meshgrid(i, i)
-    total = sum(kernel_w(r, h) for r in np.hypot(xx, yy).ravel())
+    total = sum(kernel_w(r, h, kernel) for r in np.hypot(xx, yy).ravel())
     return rho0 / total
 
 
@@ -92,7 +92,7 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
     eps = scene.wave.epsilon if scene.wave is not None else 0.0
     wave = exact_solitary_wave(eps) if scene.wave is not None else None
     crest = scene.crest_x
-    m0 = lattice_mass(l0, h, rho0)
+    m0 = lattice_mass(l0, h, KERNELS[num.kernel], rho0)
 
     # Fluid: columns on the lattice, each stretched so its top particle sits l0/2 below eta.
     xc = (np.arange(int(round(length / l0))) + 0.5) * l0

@@ -67,8 +67,8 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
 
 
 @numba.njit(cache=True, parallel=True)
-def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight, h,
-                 unknown, n_unknown, known, neumann, tangent):
+def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight,
+                 h, kernel, unknown, n_unknown, known, neumann, tangent):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
@@ -113,7 +113,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
                 continue
             r = math.sqrt(r2)
             rs = rho[a] + rho[b]
-            coef = -8.0 * m[a] * row_weight(weight, a, k, weighted) * m[b] * kernel_dwdr(r, h) / (r * rs * rs)
+            coef = -8.0 * m[a] * row_weight(weight, a, k, weighted) * m[b] * kernel_dwdr(r, h, kernel) / (r * rs * rs)
             if mirrored[b]:
                 nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
                 bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx, dy, nx, ny, neumann, tangent)

@@ -19,17 +19,17 @@ HALF_LEVEL_BISECTIONS = 30
 
 
 @numba.njit(cache=True)
-def _column_sum(xc, yc, vol, x0, y0, h):
+def _column_sum(xc, yc, vol, x0, y0, h, kernel):
     s = 0.0
     for i in range(xc.size):
         dx = xc[i] - x0
         dy = yc[i] - y0
-        s += vol[i] * kernel_w(math.sqrt(dx * dx + dy * dy), h)
+        s += vol[i] * kernel_w(math.sqrt(dx * dx + dy * dy), h, kernel)
     return s
 
 
 @numba.njit(cache=True)
-def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy):
+def surface_height(x, y, m, n_fluid, x0, h, kernel, rho0, bulk, dy):
     """Height of the free surface above the bed on the line x = x0: the highest y where the
     fluid kernel sum equals bulk/2 (bisection). Returns NaN when no fluid is near."""
     sel = np.zeros(n_fluid, np.bool_)
@@ -47,14 +47,14 @@ def surface_height(x, y, m, n_fluid, x0, h, rho0, bulk, dy):
     half = 0.5 * bulk
     hi = top + 2.0 * h
     lo = hi - dy
-    while _column_sum(xc, yc, vol, x0, lo, h) < half:
+    while _column_sum(xc, yc, vol, x0, lo, h, kernel) < half:
         hi = lo
         lo -= dy
         if lo < -2.0 * h:
             return np.nan
     for _ in range(HALF_LEVEL_BISECTIONS):
         mid = 0.5 * (lo + hi)
-        if _column_sum(xc, yc, vol, x0, mid, h) < half:
+        if _column_sum(xc, yc, vol, x0, mid, h, kernel) < half:
             hi = mid
         else:
             lo = mid
@@ -80,7 +80,7 @@ def waterline_particle(x, y, n_fluid, face, l0):
     return top
 
 
-def lattice_sum(l0: float, h: float, mass: float, rho0: float) -> float:
+def lattice_sum(l0: float, h: float, kernel: int, mass: float, rho0: float) -> float:
     """Bulk kernel sum sum_b (m_b/rho0) W of a square lattice on a line through it,
     averaged over the line."""
     n = int(np.ceil(2 * h / l0)) + 1
@@ -89,7 +89,7 @@ def lattice_sum(l0: float, h: float, mass: float, rho0: float) -> float:
     for oy in np.linspace(0.0, l0, 8, endpoint=False):
         rows = np.arange(-n - 1, n + 2) * l0 + oy
         xx, yy = np.meshgrid(cols, rows, indexing="ij")
-        sums.append(sum(kernel_w(r, h) for r in np.hypot(xx, yy).ravel()))
+        sums.append(sum(kernel_w(r, h, kernel) for r in np.hypot(xx, yy).ravel()))
     return mass / rho0 * float(np.mean(sums))
 
 
@@ -106,7 +106,7 @@ def face_force(p, face, start, stop, l0, seaward, lee):
     return f
 
 
-def fluid_volume(x, y, m, n_fluid, length, h, rho0, bulk, l0):
+def fluid_volume(x, y, m, n_fluid, length, h, kernel, rho0, bulk, l0):
     """Volume of water per unit width (m2): the free-surface height (``surface_height``)
     integrated over the flume on columns l0 apart. Within 2h of an end wall the kernel is
     truncated and the half level sinks: there the height of the column 2h from the wall
@@ -114,6 +114,6 @@ def fluid_volume(x, y, m, n_fluid, length, h, rho0, bulk, l0):
     particles crowd or spread."""
     cols = np.arange(0.5 * l0, length, l0)
     inner = cols[(cols >= 2.0 * h) & (cols <= length - 2.0 * h)]
-    heights = np.array([surface_height(x, y, m, n_fluid, xc, h, rho0, bulk, 0.25 * l0) for xc in inner])
+    heights = np.array([surface_height(x, y, m, n_fluid, xc, h, kernel, rho0, bulk, 0.25 * l0) for xc in inner])
     heights = np.interp(cols, inner, heights)  # constant beyond the first and last inner column
     return float(np.mean(heights) * length)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .kernel import KERNELS
 from .waves import MAX_EPSILON, tail_distance
 
 # draft is d/12, not d/10: the coarsest spacing that puts a curtain's tip on the particle
@@ -84,6 +85,12 @@ class Numerics:
                   dt <= C l0^2/nu (Eq. 19); Vmax is floored at sqrt(g l0), which bounds dt
                   in still water (a gravity-wave limit the paper leaves implicit)
     h_over_l0     smoothing length h / l0 (paper: 2)
+    kernel        "cubic" (the paper's spline, Eq. 13) or "wendland" (Wendland C2), both
+                  of support 2h (``solver.kernel``). Still water, d = 0.2 m, 2 m tank, paper
+                  fidelity, 10 tau: at h = 1.5 l0 the spline's water loses 0.065% of its
+                  volume and 0.078% of its potential energy as its lattice settles (the
+                  pairing a short spline allows), Wendland's +0.015% and +0.004%; at 1.7
+                  l0 Wendland's -0.001% and +0.003% (the spline at 2 l0: +0.008%, -0.002%)
     viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2)
     surface_threshold  a particle whose summation density is below (1 - threshold) rho0
                   is a free-surface (Dirichlet) particle. The paper's test (4.2) is
@@ -196,6 +203,7 @@ class Numerics:
 
     courant: float = 0.1
     h_over_l0: float = 2.0
+    kernel: str = "cubic"
     viscosity: float = 1.0e-6
     surface_threshold: float = 0.005
     surface_anchor: float = 0.05
@@ -236,6 +244,8 @@ class Numerics:
             _fail("numerics.courant", self.courant, "must be > 0 (paper: 0.1)")
         if not 1.0 <= self.h_over_l0 <= 3.0:
             _fail("numerics.h_over_l0", self.h_over_l0, "must lie in [1, 3] (paper: 2)")
+        if self.kernel not in KERNELS:
+            _fail("numerics.kernel", self.kernel, 'must be "cubic" (paper) or "wendland"')
         if not self.viscosity >= 0.0:
             _fail("numerics.viscosity", self.viscosity, "must be >= 0 m2 s-1")
         if not 0.0 < self.surface_threshold < 0.5:

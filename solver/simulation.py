@@ -86,7 +86,7 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
     state = ISPHState(particles, num, l0)
     nf = particles.n_fluid
     h = state.h
-    bulk = lattice_sum(l0, h, float(particles.m[particles.n_fluid]), num.rho0)
+    bulk = lattice_sum(l0, h, state.kernel, float(particles.m[particles.n_fluid]), num.rho0)
     gauges = np.asarray(scene.gauges, float)
     has_face = isinstance(scene.structure, (VerticalWall, Curtain))
     x_lo, x_hi = -l0 * (num.dummy_layers + 2), scene.flume_length + l0 * (num.dummy_layers + 2)
@@ -102,7 +102,7 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
     def record(t, its):
         x, y = state.x, state.y
         records["time"].append(t)
-        records["eta"].append([surface_height(x, y, state.m, nf, xg, h, num.rho0, bulk, 0.25 * l0) - d
+        records["eta"].append([surface_height(x, y, state.m, nf, xg, h, state.kernel, num.rho0, bulk, 0.25 * l0) - d
                                for xg in gauges])
         records["force"].append(face_force(state.p, particles.face, nf, state.na, l0, SEAWARD_FACE, LEE_FACE)
                                 if has_face else np.nan)
@@ -116,7 +116,7 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
                               v=state.v[:nf].copy(), p=state.p[:nf].copy(), m=state.m[:nf].copy()))
 
     def volume():
-        return fluid_volume(state.x, state.y, state.m, nf, scene.flume_length, h, num.rho0, bulk, l0)
+        return fluid_volume(state.x, state.y, state.m, nf, scene.flume_length, h, state.kernel, num.rho0, bulk, l0)
 
     snaps: list = []
     t, steps = 0.0, 0

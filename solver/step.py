@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernel import kernel_w
+from .kernel import KERNELS, kernel_w
 from .neighbours import MAX_NEIGHBOURS, build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, density_and_divergence, filter_surface_velocity, predictor,
                         pressure_gradient, shift_particles, surface_degree, wall_pressure, wall_wetness)
@@ -45,7 +45,7 @@ class SurfaceLayer:
         for ox in np.linspace(0.0, l0, 4, endpoint=False):
             xx, yy = np.meshgrid(cols + ox, rows, indexing="ij")
             r = np.hypot(xx[None], yy[None] - depth[:, None, None])
-            dens += mass * np.vectorize(kernel_w)(r, h).sum(axis=(1, 2)) / 4.0
+            dens += mass * np.vectorize(kernel_w)(r, h, KERNELS[numerics.kernel]).sum(axis=(1, 2)) / 4.0
         self._rho = dens
         self._depth = depth
         self._rho0_g = numerics.rho0 * numerics.gravity
@@ -67,6 +67,7 @@ class ISPHState:
         self.num = numerics
         self.l0 = l0
         self.h = numerics.h_over_l0 * l0
+        self.kernel = KERNELS[numerics.kernel]
         n = particles.size
         self.x, self.y = particles.x.copy(), particles.y.copy()
         self.u, self.v = particles.u.copy(), particles.v.copy()
@@ -134,7 +135,7 @@ class ISPHState:
         self.fresh_table = False
 
     def advance(self, dt: float) -> StepInfo:
-        num, h, nf, na = self.num, self.h, self.nf, self.na
+        num, h, kern, nf, na = self.num, self.h, self.kernel, self.nf, self.na
         if self.steps % RESORT_EVERY == 0:
             self.sort_fluid()
             self.fresh_table = True
@@ -148,14 +149,14 @@ class ISPHState:
             self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t) for the viscous term
         # The predictor's viscous term uses the table of r* of the step before (within a
         # fifth of l0 of r(t)); every later pass uses a table at r*, within exactly 2h.
-        predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, self.weight, h,
+        predictor(self.x, self.y, self.u, self.v, self.m, nf, self.table, self.count, self.weight, h, kern,
                   num.viscosity, num.rho0, num.gravity, dt, self.us, self.vs, self.xs, self.ys)
         self._neighbours(self.xs, self.ys)
         if not paper_walls:
             wall_wetness(self.ys, nf, na, self.table, self.count, self.l0, self.mirror, self.wet)
         mixed = num.source == "mixed"  # its density error is at r(t) (``Numerics.source``)
         density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, self.weight, h,
-                               self.wet, self.mirrored, num.rho0, self.rho, self.div, mixed, self.x, self.y,
+                               kern, self.wet, self.mirrored, num.rho0, self.rho, self.div, mixed, self.x, self.y,
                                self.rho_now)
         rho_a = self.rho[:na]
         surface_degree(self.xs, self.ys, self.rho, nf, self.table, self.count, self.mirrored,
@@ -177,8 +178,8 @@ class ISPHState:
         p[fluid_surface] = self._surface_pressure(rho_a[fluid_surface])
         indptr, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
-            self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, unknown, interior.size, p,
-            neumann, tangent)
+            self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, kern, unknown, interior.size,
+            p, neumann, tangent)
         pulled = np.flatnonzero((self.degree > 0.0) & (self.degree < DIRICHLET_DEGREE))
         if pulled.size:
             surface_penalty(indptr, data, bc, unknown[pulled], self.degree[pulled],
@@ -199,7 +200,7 @@ class ISPHState:
         if paper_walls:
             w = self.mirror[self.dummies]
             p[self.dummies] = p[w]
-        pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, self.weight, h,
+        pressure_gradient(self.xs, self.ys, p, self.m, self.rho, nf, self.table, self.count, self.weight, h, kern,
                           num.gradient == "corrected", num.rho0, self.mirrored, self.normal, self.side, self.curtain,
                           self.us, self.vs, neumann, tangent, self.wet, self.gx, self.gy)
         corrector(self.xs, self.ys, self.x, self.y, self.u, self.v, self.us, self.vs, self.gx, self.gy,
@@ -207,13 +208,13 @@ class ISPHState:
         if num.surface_filter > 0.0:
             strength = min(1.0, dt / (num.surface_filter * np.sqrt(self.l0 / num.gravity)))
             filter_surface_velocity(self.xs, self.ys, self.u, self.v, self.m, nf, self.table, self.count,
-                                    self.weight, h, self.surface, strength, num.rho0)
+                                    self.weight, h, kern, self.surface, strength, num.rho0)
         if num.shifting > 0.0:
-            shift_particles(self.x, self.y, self.m, nf, self.table, self.count, self.weight, h, self.surface,
+            shift_particles(self.x, self.y, self.m, nf, self.table, self.count, self.weight, h, kern, self.surface,
                             rate * num.shifting, num.rho0)
         if not paper_walls:
             walls = self.walls
             wall_pressure(self.xs, self.ys, p, self.gx, self.gy, nf, walls, self.side, self.curtain, self.table,
-                          self.count, self.weight, h, num.rho0, self.wall_out)
+                          self.count, self.weight, h, kern, num.rho0, self.wall_out)
             p[walls] = self.wall_out
         return StepInfo(its, res, int(self.surface[:nf].sum()))

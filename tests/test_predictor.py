@@ -3,6 +3,7 @@ approximates nu0 lap u away from walls, and is not evaluated at all at nu0 = 0."
 import numpy as np
 
 import solver
+from solver.kernel import CUBIC
 from solver.neighbours import build_neighbours, neighbour_table
 from solver.operators import predictor
 from solver.particles import build_particles
@@ -22,7 +23,8 @@ def _predict(nu, u):
     v = np.zeros(p.size)
     us, vs, xs, ys = (np.zeros(p.n_fluid) for _ in range(4))
     dt = 1e-3
-    predictor(p.x, p.y, u, v, p.m, p.n_fluid, table, count, weight, h, nu, num.rho0, num.gravity, dt, us, vs, xs, ys)
+    predictor(p.x, p.y, u, v, p.m, p.n_fluid, table, count, weight, h, CUBIC, nu, num.rho0, num.gravity, dt, us, vs, xs,
+              ys)
     full = count[:p.n_fluid].max()  # a kernel support filled with fluid: away from walls and the surface
     interior = np.array([np.all(table[a, :count[a]] < p.n_fluid) and count[a] == full for a in range(p.n_fluid)])
     return p, dt, us, vs, xs, ys, interior

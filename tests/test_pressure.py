@@ -9,6 +9,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 import solver
+from solver.kernel import CUBIC, KERNELS
 from solver.neighbours import build_neighbours, neighbour_table
 from solver.operators import ANCHOR_RAMP, density_and_divergence, pressure_gradient, surface_degree
 from solver.particles import FLUID, build_particles
@@ -17,14 +18,16 @@ from solver.pressure import assemble_ppe, coarse_aggregates, solve_pcg
 D = 0.2
 
 
-@pytest.fixture(scope="module")
-def disordered():
+@pytest.fixture(scope="module", params=list(KERNELS))
+def disordered(request):
     """A 1 m tank of still water at draft with a curtain half-way down at its middle, the
     fluid shaken by up to 0.2 l0, and the fields the PPE is assembled from (densities,
-    surface flags, unknowns, the tip band's pair weights)."""
-    scene = solver.Scene(depth=D, wave=None, structure=solver.Curtain(0.5, 0.5), length=1.0, fidelity="draft")
+    surface flags, unknowns, the tip band's pair weights), with each kernel."""
+    scene = solver.Scene(depth=D, wave=None, structure=solver.Curtain(0.5, 0.5), length=1.0, fidelity="draft",
+                         numerics=solver.Numerics(kernel=request.param))
     num, l0 = scene.numerics, scene.spacing
     h = num.h_over_l0 * l0
+    kern = KERNELS[num.kernel]
     p = build_particles(scene)
     rng = np.random.default_rng(7)
     x, y = p.x.copy(), p.y.copy()
@@ -38,8 +41,8 @@ def disordered():
     wet = np.ones(p.size)
     rho = np.full(p.size, num.rho0)
     div = np.zeros(p.n_active)
-    density_and_divergence(x, y, p.u, p.v, p.m, p.n_active, table, count, weight, h, wet, mirrored, num.rho0, rho, div,
-                           False, x, y, rho)
+    density_and_divergence(x, y, p.u, p.v, p.m, p.n_active, table, count, weight, h, kern, wet, mirrored, num.rho0, rho,
+                           div, False, x, y, rho)
     surface = rho[:p.n_active] < (1 - num.surface_threshold) * num.rho0
     surface[p.n_fluid:] = True
     interior = np.flatnonzero(~surface)
@@ -47,7 +50,7 @@ def disordered():
     unknown[interior] = np.arange(interior.size)
     assert np.any((weight > 0) & (weight < 1))
     return dict(scene=scene, p=p, x=x, y=y, table=table, count=count, weight=weight, rho=rho, mirrored=mirrored,
-                wet=wet, h=h, interior=interior, unknown=unknown)
+                wet=wet, h=h, kernel=kern, interior=interior, unknown=unknown)
 
 
 def ppe_matrix(s, dt=1e-3):
@@ -58,7 +61,7 @@ def ppe_matrix(s, dt=1e-3):
     known = num.rho0 * num.gravity * np.clip(D - s["y"], 0, None)
     indptr, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
                                              p.side, p.curtain, s["wet"], p.n_active, s["table"], s["count"],
-                                             s["weight"], s["h"], s["unknown"], s["interior"].size, known,
+                                             s["weight"], s["h"], s["kernel"], s["unknown"], s["interior"].size, known,
                                              num.rho0 / dt, num.rho0)
     n = s["interior"].size
     return sp.csr_matrix((data, indices, indptr), shape=(n, n)), indptr, indices, data, bc
@@ -132,8 +135,9 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
     gx, gy = np.zeros(p.n_fluid), np.zeros(p.n_fluid)
     none = np.zeros(p.size, bool)
     zero = np.zeros(p.size)
-    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"], True,
-                      num.rho0, none, p.normal, p.side, p.curtain, zero, zero, 0.0, 0.0, np.ones(p.size), gx, gy)
+    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"],
+                      s["kernel"], True, num.rho0, none, p.normal, p.side, p.curtain, zero, zero, 0.0, 0.0,
+                      np.ones(p.size), gx, gy)
     fluid = np.arange(p.n_fluid)
     only_fluid = np.array([np.all(s["table"][a, :s["count"][a]] < p.n_fluid) for a in fluid])
     assert only_fluid.sum() > 50 and (s["y"][fluid[only_fluid]] > D - 2 * s["scene"].spacing).any()
@@ -141,8 +145,9 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
     np.testing.assert_allclose(gy[only_fluid] * num.rho0, c, rtol=1e-9)
     # the paper's symmetric form (14) is not exact there: the check can fail
     sx, sy = np.zeros(p.n_fluid), np.zeros(p.n_fluid)
-    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"], False,
-                      num.rho0, none, p.normal, p.side, p.curtain, zero, zero, 0.0, 0.0, np.ones(p.size), sx, sy)
+    pressure_gradient(s["x"], s["y"], pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], s["h"],
+                      s["kernel"], False, num.rho0, none, p.normal, p.side, p.curtain, zero, zero, 0.0, 0.0,
+                      np.ones(p.size), sx, sy)
     assert np.max(np.abs(sy[only_fluid] * num.rho0 - c)) > 0.01 * abs(c)
 
 
@@ -160,9 +165,9 @@ def test_curtain_walls_hold_back_only_the_water_they_bound(disordered):
     pressure = num.rho0 * g * (D - y)
     us, vs = np.full(p.size, speed), np.full(p.size, -g * dt)
     gx, gy = np.zeros(p.n_fluid), np.full(p.n_fluid, -g)
-    pressure_gradient(x, y, pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], h, True,
-                      num.rho0, s["mirrored"], p.normal, p.side, p.curtain, us, vs, num.rho0 / dt, num.rho0,
-                      s["wet"], gx, gy)
+    pressure_gradient(x, y, pressure, p.m, s["rho"], p.n_fluid, s["table"], s["count"], s["weight"], h,
+                      s["kernel"], True, num.rho0, s["mirrored"], p.normal, p.side, p.curtain, us, vs, num.rho0 / dt,
+                      num.rho0, s["wet"], gx, gy)
     fluid = np.arange(p.n_fluid)
     sees_curtain = np.array([np.any(p.side[s["table"][a, :s["count"][a]]] != 0) for a in fluid])
     clear_of_ends = (x[fluid] > 2 * h) & (x[fluid] < 1.0 - 2 * h)
@@ -189,7 +194,7 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down(r
     table, weight = neighbour_table(p.n_active)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table, weight)
     rho = np.full(p.size, num.rho0)
-    density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, np.ones(p.size),
+    density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, CUBIC, np.ones(p.size),
                            p.kind != FLUID, num.rho0, rho, np.zeros(p.n_active), False, p.x, p.y, rho)
     loose, anchor = (1 - num.surface_threshold) * num.rho0, (1 - num.surface_anchor) * num.rho0
     degree = np.zeros(p.n_fluid)

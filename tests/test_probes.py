@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from solver.kernel import CUBIC
 from solver.probes import lattice_sum, surface_height, waterline_particle
 
 D, L0 = 0.2, 0.01
@@ -20,8 +21,8 @@ def test_gauge_finds_a_flat_surface_to_a_tenth_of_a_spacing():
     x, y = lattice(0.4, D)
     m = np.full(x.size, 1000.0 * L0 * L0)
     h = 2 * L0
-    bulk = lattice_sum(L0, h, m[0], 1000.0)
-    level = surface_height(x, y, m, x.size, 0.2, h, 1000.0, bulk, 0.25 * L0)
+    bulk = lattice_sum(L0, h, CUBIC, m[0], 1000.0)
+    level = surface_height(x, y, m, x.size, 0.2, h, CUBIC, 1000.0, bulk, 0.25 * L0)
     assert level == pytest.approx(D, abs=0.1 * L0)
 
 
@@ -59,12 +60,12 @@ def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():
     surface = y > D - 2 * L0
     u, v = 0.3 + 2.0 * x - 1.0 * y, -0.1 + 0.5 * x + 3.0 * y          # linear flow, s^-1
     u1, v1 = u.copy(), v.copy()
-    filter_surface_velocity(x, y, u1, v1, m, n, table, count, weight, h, surface, 1.0, 1000.0)
+    filter_surface_velocity(x, y, u1, v1, m, n, table, count, weight, h, CUBIC, surface, 1.0, 1000.0)
     inside = surface & (x > 3 * h) & (x < 0.4 - 3 * h)
     assert np.abs(u1 - u)[inside].max() < 1e-12 and np.abs(v1 - v)[inside].max() < 1e-12
     i, j = np.round(x / L0 - 0.5), np.round(y / L0 - 0.5)
     noise = 0.01 * np.cos(np.pi * i) * np.cos(np.pi * j)                # +-1 cm/s, particle to particle
     un, vn = noise.copy(), np.zeros(n)
-    filter_surface_velocity(x, y, un, vn, m, n, table, count, weight, h, surface, 0.5, 1000.0)
+    filter_surface_velocity(x, y, un, vn, m, n, table, count, weight, h, CUBIC, surface, 0.5, 1000.0)
     assert np.abs(un[inside]).max() < 0.7 * 0.01                        # 0.64 when written
     assert np.array_equal(un[~surface], noise[~surface])               # the bulk is untouched

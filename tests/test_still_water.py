@@ -80,3 +80,17 @@ def test_the_papers_scheme_stays_available_and_the_defaults_are_far_quieter():
         rms[name] = np.sqrt(np.mean(snap["u"] ** 2 + snap["v"] ** 2)) / np.sqrt(G * D)
     assert rms["default"] < 0.01
     assert rms["paper"] > 5 * rms["default"]
+
+
+def test_a_short_spline_settles_where_the_wendland_kernel_holds_the_water():
+    """``Numerics.kernel``: at h = 1.5 l0 the cubic spline's lattice settles (the pairing a
+    short spline allows: -0.065% of the volume and -0.078% of the potential energy over
+    10 tau, 2 m tank, paper fidelity), Wendland C2's holds (+0.015%, +0.004%)."""
+    change = {}
+    for kernel in ("cubic", "wendland"):
+        scene = solver.Scene(depth=D, wave=None, length=2.0, fidelity="paper",
+                             numerics=solver.Numerics(h_over_l0=1.5, kernel=kernel))
+        r = solver.simulate(scene, 10 * TAU)
+        change[kernel] = (r.volume[-1] / r.volume[0] - 1.0, r.energy[-1] / r.energy[0] - 1.0)
+    assert change["cubic"][0] < -4e-4 and change["cubic"][1] < -5e-4
+    assert abs(change["wendland"][0]) < 3e-4 and abs(change["wendland"][1]) < 1e-4
