@@ -90,7 +90,12 @@ class Numerics:
                   fidelity, 10 tau: at h = 1.5 l0 the spline's water loses 0.065% of its
                   volume and 0.078% of its potential energy as its lattice settles (the
                   pairing a short spline allows), Wendland's +0.015% and +0.004%; at 1.7
-                  l0 Wendland's -0.001% and +0.003% (the spline at 2 l0: +0.008%, -0.002%)
+                  l0 Wendland's -0.001% and +0.003% (the spline at 2 l0: +0.008%, -0.002%).
+                  Wendland at 1.7 l0 (0.72 of the pairs), wall d = 1 m, paper fidelity:
+                  run-up within 3% of Su & Mirie for eps 0.05-0.6 (the spline at 2 l0: to
+                  0.3), energy rise <= 2.1% of the wave's at every eps (spline: 13-20% at
+                  eps 0.05-0.1), but force maxima 4-9% higher at eps 0.4-0.6 (README "The
+                  kernel"); default: the paper's spline
     viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2)
     surface_threshold  a particle whose summation density is below (1 - threshold) rho0
                   is a free-surface (Dirichlet) particle. The paper's test (4.2) is
