@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .kernel import KERNELS, kernel_w
+from .kernel import kernel_w
 from .scene import Curtain, Scene, VerticalWall
 from .waves import exact_solitary_wave
 
@@ -92,7 +92,7 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
     eps = scene.wave.epsilon if scene.wave is not None else 0.0
     wave = exact_solitary_wave(eps) if scene.wave is not None else None
     crest = scene.crest_x
-    m0 = lattice_mass(l0, h, KERNELS[num.kernel], rho0)
+    m0 = lattice_mass(l0, h, num.kernel_kind, rho0)
 
     # Fluid: columns on the lattice, each stretched so its top particle sits l0/2 below eta.
     xc = (np.arange(int(round(length / l0))) + 0.5) * l0

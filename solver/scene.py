@@ -230,6 +230,11 @@ class Numerics:
     gravity: float = 9.81
     rho0: float = 1000.0
 
+    @property
+    def kernel_kind(self) -> int:
+        """``kernel``'s code (``solver.kernel.KERNELS``), the argument every operator takes beside h."""
+        return KERNELS[self.kernel]
+
     @classmethod
     def paper(cls, **changes) -> "Numerics":
         """The paper's scheme as printed: density-invariance source (10), symmetric

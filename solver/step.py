@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernel import KERNELS, kernel_w
+from .kernel import kernel_w
 from .neighbours import MAX_NEIGHBOURS, build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, density_and_divergence, filter_surface_velocity, predictor,
                         pressure_gradient, shift_particles, surface_degree, wall_pressure, wall_wetness)
@@ -45,7 +45,7 @@ class SurfaceLayer:
         for ox in np.linspace(0.0, l0, 4, endpoint=False):
             xx, yy = np.meshgrid(cols + ox, rows, indexing="ij")
             r = np.hypot(xx[None], yy[None] - depth[:, None, None])
-            dens += mass * np.vectorize(kernel_w)(r, h, KERNELS[numerics.kernel]).sum(axis=(1, 2)) / 4.0
+            dens += mass * np.vectorize(kernel_w)(r, h, numerics.kernel_kind).sum(axis=(1, 2)) / 4.0
         self._rho = dens
         self._depth = depth
         self._rho0_g = numerics.rho0 * numerics.gravity
@@ -67,7 +67,7 @@ class ISPHState:
         self.num = numerics
         self.l0 = l0
         self.h = numerics.h_over_l0 * l0
-        self.kernel = KERNELS[numerics.kernel]
+        self.kernel = numerics.kernel_kind
         n = particles.size
         self.x, self.y = particles.x.copy(), particles.y.copy()
         self.u, self.v = particles.u.copy(), particles.v.copy()

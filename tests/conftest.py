@@ -5,7 +5,6 @@ import numba
 import numpy as np
 import pytest
 
-from solver.kernel import KERNELS
 from solver.probes import fluid_volume, lattice_sum
 
 REFERENCE = Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
@@ -35,7 +34,7 @@ def volume(scene, snap) -> float:
     num = scene.numerics
     l0 = scene.spacing
     h = num.h_over_l0 * l0
-    kern = KERNELS[num.kernel]
+    kern = num.kernel_kind
     bulk = lattice_sum(l0, h, kern, float(np.median(snap["m"])), num.rho0)
     return fluid_volume(snap["x"], snap["y"], snap["m"], snap["x"].size, scene.flume_length, h, kern, num.rho0, bulk,
                         l0)

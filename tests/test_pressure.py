@@ -27,7 +27,7 @@ def disordered(request):
                          numerics=solver.Numerics(kernel=request.param))
     num, l0 = scene.numerics, scene.spacing
     h = num.h_over_l0 * l0
-    kern = KERNELS[num.kernel]
+    kern = num.kernel_kind
     p = build_particles(scene)
     rng = np.random.default_rng(7)
     x, y = p.x.copy(), p.y.copy()
