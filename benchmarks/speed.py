@@ -17,7 +17,10 @@ wall, and whether the predictor reads the pairs: at nu0 = 0 it does not).
 
 ``--ladder`` runs the wall scene over l0 = d/10 ... d/95 (about 5,000 to 330,000
 particles), one thread, each rung in a process of its own so that its peak memory is its
-own, and fits the per-step cost to N^k.
+own, and fits the per-step cost to N^k, N counted as every particle and as the fluid's
+alone: the dummy rows behind the walls have no neighbour row of their own and cost almost
+nothing per step, and they are 23% of the particles at d/10 but 4% at d/80, so the first
+fit's k carries that change of the geometry as well as the cost.
 """
 from __future__ import annotations
 
@@ -64,7 +67,7 @@ def _tottime(profile) -> dict:
 
 
 def measure(scene, steps, threads, split=True):
-    """(particles, us per particle-step, PCG iterations per step, {stage: share}) of a
+    """(SimulationResult, PCG iterations per step, {stage: share}) of a
     whole ``solver.simulate`` run of about ``steps`` steps (probes and records included),
     after a warm-up run that compiles everything; the split leaves out the run's set-up
     (building the particles), profiled on its own and subtracted."""
@@ -88,7 +91,7 @@ def measure(scene, steps, threads, split=True):
             shares[stage] = shares.get(stage, 0.0) + max(0.0, tottime - once.get(func, 0.0))
         total = sum(shares.values())
         shares = {k: v / total for k, v in shares.items()}
-    return result.n_particles, result.us_per_particle_step, float(np.mean(result.ppe_iterations[1:])), shares
+    return result, float(np.mean(result.ppe_iterations[1:])), shares
 
 
 def peak_mib():
@@ -97,8 +100,9 @@ def peak_mib():
 
 def rung(per_depth, steps):
     """One rung of the ladder, printed as JSON for the parent process."""
-    n, us, its, _ = measure(scenes(spacing=D / per_depth)["wall"], steps, 1, split=False)
-    print(json.dumps({"per_depth": per_depth, "particles": n, "us": us, "its": its, "peak_mib": peak_mib()}))
+    result, its, _ = measure(scenes(spacing=D / per_depth)["wall"], steps, 1, split=False)
+    print(json.dumps({"per_depth": per_depth, "particles": result.n_particles, "fluid": result.n_fluid,
+                      "us": result.us_per_particle_step, "its": its, "peak_mib": peak_mib()}))
 
 
 def ladder(steps):
@@ -108,13 +112,16 @@ def ladder(steps):
                              capture_output=True, text=True, check=True).stdout
         row = json.loads(out.strip().splitlines()[-1])
         rows.append(row)
-        print(f"wall  l0 = d/{per_depth:<3d} {row['particles']:7d} particles  {row['us']:6.2f} us/particle-step  "
+        print(f"wall  l0 = d/{per_depth:<3d} {row['particles']:7d} particles ({row['fluid']:7d} fluid)  "
+              f"{row['us']:6.2f} us/particle-step  {row['us'] * row['particles'] / row['fluid']:6.2f} us/fluid-particle-step  "
               f"{row['its']:5.1f} PCG its/step  peak memory {row['peak_mib']:6.0f} MiB", flush=True)
-    n = np.array([r["particles"] for r in rows], float)
-    step_cost = np.array([r["us"] for r in rows]) * n
-    k, _ = np.polyfit(np.log(n), np.log(step_cost), 1)
-    print(f"step cost ~ N^{k:.3f} from {n[0]:.0f} to {n[-1]:.0f} particles (least squares in log-log); PCG "
-          f"iterations per step {min(r['its'] for r in rows):.1f}-{max(r['its'] for r in rows):.1f}")
+    step_cost = np.array([r["us"] * r["particles"] for r in rows])
+    for what in ("particles", "fluid"):
+        n = np.array([r[what] for r in rows], float)
+        k, _ = np.polyfit(np.log(n), np.log(step_cost), 1)
+        print(f"step cost ~ N^{k:.3f} with N the {'' if what == 'particles' else 'fluid '}particles, {n[0]:.0f} to "
+              f"{n[-1]:.0f} (least squares in log-log)")
+    print(f"PCG iterations per step {min(r['its'] for r in rows):.1f}-{max(r['its'] for r in rows):.1f}")
 
 
 def main():
@@ -141,9 +148,10 @@ def main():
     for name, scene in scenes(fidelity=args.fidelity, numerics=numerics).items():
         one = None
         for t in threads:
-            n, us, its, shares = measure(scene, args.steps, t)
+            result, its, shares = measure(scene, args.steps, t)
+            us = result.us_per_particle_step
             one = one or us
-            print(f"{name:8s} l0 = {scene.spacing * 100:.2f} cm  {n:6d} particles  {t} thread{'s' if t > 1 else ' '}  "
+            print(f"{name:8s} l0 = {scene.spacing * 100:.2f} cm  {result.n_particles:6d} particles  {t} thread{'s' if t > 1 else ' '}  "
                   f"{us:6.2f} us/particle-step (x{one / us:.2f})  {its:5.1f} PCG its/step")
             print("         split: " + ", ".join(f"{k} {100 * v:.0f}%" for k, v in
                                                  sorted(shares.items(), key=lambda kv: -kv[1])))
