@@ -94,8 +94,9 @@ class Numerics:
                   Wendland at 1.7 l0 (0.72 of the pairs), wall d = 1 m, paper fidelity:
                   run-up within 3% of Su & Mirie for eps 0.05-0.6 (the spline at 2 l0: to
                   0.3), energy rise <= 2.1% of the wave's at every eps (spline: 13-20% at
-                  eps 0.05-0.1), but force maxima 4-9% higher at eps 0.4-0.6 (README "The
-                  kernel"); default: the paper's spline
+                  eps 0.05-0.1), but force maxima 4-9% higher at eps 0.4-0.6; both come
+                  to ~1.52-1.53 rho g d^2 at eps 0.5 by d/40, the spline within 1.1% of it
+                  at d/20, Wendland 5.6% above (README "The kernel"); default: the spline
     viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2)
     surface_threshold  a particle whose summation density is below (1 - threshold) rho0
                   is a free-surface (Dirichlet) particle. The paper's test (4.2) is
