@@ -11,19 +11,21 @@ particles outside the unknowns are "mirrored": seen from row a they carry P_a co
 by the Neumann condition of the projection, so their terms leave the matrix symmetric.
 In the paper's treatment (section 4.1) wall particles are unknowns and only dummies are
 mirrored, homogeneously (P_d = P_w ~ P_a). The solve is CG warm-started from the
-previous pressure and stopped at a relative residual, preconditioned on two levels
-(additive): the diagonal-based incomplete Cholesky factorisation (DIC) takes the short
-wavelengths, and an exact solve of the Galerkin matrix P^T A P on aggregates (the unknowns
-of one neighbour-search cell of side 2h on one side of a curtain, piecewise-constant P) the
-long ones, whose slow decay under DIC alone made the iterations grow with resolution
-(draft/paper/fine: 7/16/34 iterations per step with DIC, 6/8/9 with both levels, curtain
-scene). The coarse matrix is banded in the cells' column-major order (bandwidth ~ two
-columns of cells), so its Cholesky factorisation costs ~n_coarse bw^2 and is redone each
-step. The DIC factor is block-diagonal over ``DIC_BLOCKS`` fixed ranges of unknowns (slabs
-of the flume, the fluid being sorted by cell), swept in parallel, the couplings between
-blocks left to the coarse level (paper curtain: 7.8 -> 8.1 iterations per step); their
-number does not depend on the thread count, nor does any reduction (serial dot products),
-so neither does the solution.
+previous pressure and stopped at a relative residual, preconditioned on two levels:
+Jacobi takes the short wavelengths, and an exact solve of the Galerkin matrix P^T A P on
+aggregates (the unknowns of one neighbour-search cell of side 2h on one side of a curtain,
+piecewise-constant P) deflates the long ones, whose slow decay under a one-level
+preconditioner makes the iterations grow with resolution. The two are combined as A-DEF2
+(Tang, MacLachlan, Nabben & Vuik 2009: the coarse level corrects the residual the
+smoother leaves, and the start is coarse-corrected first), not added: the additive
+combination with the incomplete Cholesky factor (DIC) needed 7.8 / 9.4 iterations per step
+on the paper / fine curtain, this one ~5.3 / 5.9 with Jacobi (DIC's ~4.3 / 5.0 did not pay
+for its set-up and sweeps). The coarse matrix is banded in the cells' column-major order
+(bandwidth ~ two columns of cells), so its Cholesky factorisation costs ~n_coarse bw^2
+and is redone each step; it is summed from C = A P, whose rows (at most ``COARSE_WIDTH``
+aggregates each) also give A P e and P^T A y without a product by A. No reduction
+depends on the thread count (serial dot products and restrictions), so neither does the
+solution.
 """
 import math
 
@@ -33,7 +35,7 @@ import numpy as np
 from .kernel import kernel_dwdr
 from .neighbours import row_weight
 
-DIC_BLOCKS = 8  # diagonal blocks of the incomplete Cholesky factor, swept in parallel
+COARSE_WIDTH = 18  # aggregates a row of A can meet: 3 x 3 cells of side 2h, on two sides of a curtain
 
 
 @numba.njit(cache=True, inline="always")
@@ -151,95 +153,6 @@ def surface_penalty(indptr, data, bc, rows, degree, target):
     bc[rows] += pull * target
 
 
-@numba.njit(cache=True)
-def _block_bounds(n, blocks):
-    """Row ranges [bounds[k], bounds[k+1]) of the preconditioner's diagonal blocks."""
-    bounds = np.empty(blocks + 1, np.int64)
-    for k in range(blocks + 1):
-        bounds[k] = k * n // blocks
-    return bounds
-
-
-@numba.njit(cache=True, parallel=True)
-def _triangles(indptr, indices, data, bounds):
-    """The strictly lower and strictly upper parts of a diagonal-first CSR matrix within its
-    diagonal blocks (``bounds``), as two CSR matrices (int32 indices, entries in their
-    original order), so that each sweep of the preconditioner reads only its half of its
-    block, without a branch per entry. Entries coupling two blocks are left to the matrix
-    product and the coarse level; each block is then factorised and swept on its own."""
-    n = indptr.size - 1
-    lp = np.zeros(n + 1, np.int32)
-    up = np.zeros(n + 1, np.int32)
-    for k in numba.prange(bounds.size - 1):
-        lo, hi = bounds[k], bounds[k + 1]
-        for i in range(lo, hi):
-            nl = 0
-            nu = 0
-            for p in range(indptr[i] + 1, indptr[i + 1]):
-                j = indices[p]
-                if lo <= j < i:
-                    nl += 1
-                elif i < j < hi:
-                    nu += 1
-            lp[i + 1] = nl
-            up[i + 1] = nu
-    for i in range(n):
-        lp[i + 1] += lp[i]
-        up[i + 1] += up[i]
-    li = np.empty(lp[n], np.int32)
-    ld = np.empty(lp[n])
-    ui = np.empty(up[n], np.int32)
-    ud = np.empty(up[n])
-    for k in numba.prange(bounds.size - 1):
-        lo, hi = bounds[k], bounds[k + 1]
-        for i in range(lo, hi):
-            a = lp[i]
-            b = up[i]
-            for p in range(indptr[i] + 1, indptr[i + 1]):
-                j = indices[p]
-                if lo <= j < i:
-                    li[a] = j
-                    ld[a] = data[p]
-                    a += 1
-                elif i < j < hi:
-                    ui[b] = j
-                    ud[b] = data[p]
-                    b += 1
-    return lp, li, ld, up, ui, ud
-
-
-@numba.njit(cache=True, parallel=True)
-def _dic_factor(indptr, data, up, ui, ud, bounds):
-    n = indptr.size - 1
-    dinv = np.empty(n)
-    dd = np.empty(n)
-    for i in range(n):
-        dd[i] = data[indptr[i]]
-    for k in numba.prange(bounds.size - 1):
-        for i in range(bounds[k], bounds[k + 1]):
-            dinv[i] = 1.0 / dd[i]
-            for p in range(up[i], up[i + 1]):
-                dd[ui[p]] -= ud[p] * ud[p] * dinv[i]
-    return dinv
-
-
-@numba.njit(cache=True, parallel=True)
-def _dic_apply(lp, li, ld, up, ui, ud, dinv, bounds, r, z):
-    """z = M^-1 r with M = (D + L) D^-1 (D + U), block by block."""
-    for k in numba.prange(bounds.size - 1):
-        lo, hi = bounds[k], bounds[k + 1]
-        for i in range(lo, hi):
-            s = r[i]
-            for p in range(lp[i], lp[i + 1]):
-                s -= ld[p] * z[li[p]]
-            z[i] = s * dinv[i]
-        for i in range(hi - 1, lo - 1, -1):
-            s = 0.0
-            for p in range(up[i], up[i + 1]):
-                s += ud[p] * z[ui[p]]
-            z[i] -= s * dinv[i]
-
-
 @numba.njit(cache=True, parallel=True)
 def _matvec(indptr, indices, data, xv, out):
     for i in numba.prange(indptr.size - 1):
@@ -273,21 +186,46 @@ def coarse_aggregates(x, y, curtain_x, size):
     return agg, n_coarse + 1
 
 
+@numba.njit(cache=True, parallel=True)
+def _coarse_columns(indptr, indices, data, agg):
+    """C = A P by rows (P: 1 where unknown i is in aggregate I): row i's entries summed by
+    the aggregate of their column, ``count[i]`` of them in ``cols[i]``, ``vals[i]``. A row's
+    neighbours lie within 2h, one cell, so it meets at most ``COARSE_WIDTH`` aggregates.
+    C gives A P e of a coarse vector e and P^T A y = C^T y without a product by A."""
+    n = indptr.size - 1
+    count = np.zeros(n, np.int32)
+    cols = np.empty((n, COARSE_WIDTH), np.int32)
+    vals = np.zeros((n, COARSE_WIDTH))
+    for i in numba.prange(n):
+        k = 0
+        for p in range(indptr[i], indptr[i + 1]):
+            a = agg[indices[p]]
+            q = 0
+            while q < k and cols[i, q] != a:
+                q += 1
+            if q == k:
+                cols[i, k] = a
+                k += 1
+            vals[i, q] += data[p]
+        count[i] = k
+    return count, cols, vals
+
+
 @numba.njit(cache=True)
-def _coarse_factor(indptr, indices, data, agg, n_coarse):
-    """Banded Cholesky factor of the Galerkin matrix P^T A P (P: 1 where unknown i is in
-    aggregate I): L[I, k] = L_(I, I-k), k <= bandwidth. SPD since A is and P has full rank."""
+def _coarse_factor(agg, count, cols, vals, n_coarse):
+    """Banded Cholesky factor of the Galerkin matrix P^T A P = P^T C, summed from C's rows:
+    L[I, k] = L_(I, I-k), k <= bandwidth. SPD since A is and P has full rank."""
     bw = 0
-    for i in range(indptr.size - 1):
-        for p in range(indptr[i], indptr[i + 1]):
-            bw = max(bw, abs(agg[i] - agg[indices[p]]))
+    for i in range(agg.size):
+        for k in range(count[i]):
+            bw = max(bw, abs(agg[i] - cols[i, k]))
     lf = np.zeros((n_coarse, bw + 1))
-    for i in range(indptr.size - 1):
+    for i in range(agg.size):
         ai = agg[i]
-        for p in range(indptr[i], indptr[i + 1]):
-            aj = agg[indices[p]]
+        for k in range(count[i]):
+            aj = cols[i, k]
             if aj <= ai:
-                lf[ai, ai - aj] += data[p]
+                lf[ai, ai - aj] += vals[i, k]
     for i in range(n_coarse):
         for j in range(max(0, i - bw), i + 1):
             s = lf[i, i - j]
@@ -298,12 +236,9 @@ def _coarse_factor(indptr, indices, data, agg, n_coarse):
 
 
 @numba.njit(cache=True)
-def _coarse_correct(lf, agg, r, rc, z):
-    """z += P (P^T A P)^-1 P^T r, by the banded factor ``lf``; rc is work space."""
+def _coarse_solve(lf, rc):
+    """rc = (P^T A P)^-1 rc in place, by the banded factor ``lf``."""
     n_coarse, bw = lf.shape[0], lf.shape[1] - 1
-    rc[:] = 0.0
-    for i in range(r.size):
-        rc[agg[i]] += r[i]
     for i in range(n_coarse):
         s = rc[i]
         for k in range(1, min(bw, i) + 1):
@@ -314,15 +249,23 @@ def _coarse_correct(lf, agg, r, rc, z):
         for k in range(1, min(bw, n_coarse - 1 - i) + 1):
             s -= lf[i + k, k] * rc[i + k]
         rc[i] = s / lf[i, 0]
-    for i in range(r.size):
-        z[i] += rc[agg[i]]
 
 
 @numba.njit(cache=True)
-def _precondition(lp, li, ld, up, ui, ud, dinv, bounds, lf, agg, r, rc, z):
-    """z = M^-1 r, the two levels added: DIC, then the coarse correction."""
-    _dic_apply(lp, li, ld, up, ui, ud, dinv, bounds, r, z)
-    _coarse_correct(lf, agg, r, rc, z)
+def _precondition(dinv, lf, agg, count, cols, vals, r, rc, z):
+    """z = D^-1 r + Q (r - A D^-1 r), Q = P (P^T A P)^-1 P^T: Jacobi, then the exact
+    coarse correction of the residual Jacobi leaves (A-DEF2 of Tang et al. 2009)."""
+    for i in range(r.size):
+        z[i] = r[i] * dinv[i]
+    rc[:] = 0.0
+    for i in range(r.size):
+        s = r[i]
+        rc[agg[i]] += s
+        for k in range(count[i]):
+            rc[cols[i, k]] -= vals[i, k] * z[i]
+    _coarse_solve(lf, rc)
+    for i in range(r.size):
+        z[i] += rc[agg[i]]
 
 
 @numba.njit(cache=True)
@@ -337,8 +280,8 @@ def _dot(a, b):
 
 @numba.njit(cache=True)
 def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
-    """Solve A x = b in place (x holds the warm start), preconditioned by DIC plus the
-    coarse correction on the aggregates ``agg`` (``coarse_aggregates``). Returns
+    """Solve A x = b in place (x holds the warm start), preconditioned by Jacobi deflated on
+    the aggregates ``agg`` (``coarse_aggregates``; ``_precondition``). Returns
     (iterations, relative residual); iterations == max_iter + 1 means no convergence.
     Plain loops: numba's array expressions would allocate a temporary per operation."""
     n = b.size
@@ -346,17 +289,27 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
     if bnorm == 0.0:
         xv[:] = 0.0
         return 0, 0.0
-    bounds = _block_bounds(n, DIC_BLOCKS)
-    lp, li, ld, up, ui, ud = _triangles(indptr, indices, data, bounds)
-    dinv = _dic_factor(indptr, data, up, ui, ud, bounds)
-    lf = _coarse_factor(indptr, indices, data, agg, n_coarse)
-    rc = np.empty(n_coarse)
+    dinv = np.empty(n)
+    for i in range(n):
+        dinv[i] = 1.0 / data[indptr[i]]
+    count, cols, vals = _coarse_columns(indptr, indices, data, agg)
+    lf = _coarse_factor(agg, count, cols, vals, n_coarse)
+    rc = np.zeros(n_coarse)
     r = np.empty(n)
     _matvec(indptr, indices, data, xv, r)
     for i in range(n):
         r[i] = b[i] - r[i]
+        rc[agg[i]] += r[i]
+    # A-DEF2 starts from x + Q r, whose residual r - A Q r has no coarse part
+    _coarse_solve(lf, rc)
+    for i in range(n):
+        xv[i] += rc[agg[i]]
+        s = 0.0
+        for k in range(count[i]):
+            s += vals[i, k] * rc[cols[i, k]]
+        r[i] -= s
     z = np.empty(n)
-    _precondition(lp, li, ld, up, ui, ud, dinv, bounds, lf, agg, r, rc, z)
+    _precondition(dinv, lf, agg, count, cols, vals, r, rc, z)
     pdir = z.copy()
     rz = _dot(r, z)
     q = np.empty(n)
@@ -372,7 +325,7 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
             r[i] -= alpha * q[i]
             rr += r[i] * r[i]
         res = math.sqrt(rr) / bnorm
-        _precondition(lp, li, ld, up, ui, ud, dinv, bounds, lf, agg, r, rc, z)
+        _precondition(dinv, lf, agg, count, cols, vals, r, rc, z)
         rz_new = _dot(r, z)
         beta = rz_new / rz
         for i in range(n):
