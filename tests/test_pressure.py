@@ -111,8 +111,8 @@ def lattice_poisson(n):
 
 def test_pcg_iterations_do_not_grow_with_resolution():
     """The coarse level (aggregates of 4 x 4 spacings) keeps the iterations of a cold solve
-    flat as the lattice is refined four times over (DIC alone: roughly doubling per
-    refinement)."""
+    flat as the lattice is refined four times over (35, 37, 37 to 1e-8; Jacobi with
+    a single aggregate, one level: 148, 300, 601)."""
     iterations = []
     for n in (32, 64, 128):
         indptr, indices, data, x, y = lattice_poisson(n)
