@@ -49,6 +49,27 @@ def test_coefficients_separate_incident_reflected_and_transmitted():
     assert k.Kd_energy == pytest.approx(np.sqrt(1 - (ht / hi) ** 1.5 - (hr / hi) ** 1.5), abs=0.03)
 
 
+def test_later_higher_waves_are_not_taken_for_the_reflected_or_transmitted_crest():
+    """A wave reflected back off the wavemaker reaches the seaward gauge after the reflected
+    crest, one reflected off the far wall reaches the lee gauge after the transmitted crest,
+    both higher than the crest they follow (as in the paper curtain runs at d_immer/d = 0,
+    where the long record shows such a wave ~1.2 s after the reflected one): Kr and Kt are
+    still those of the first passages."""
+    t = np.linspace(0, 14, 5601)
+    hi, hr, ht = 0.06, 0.012, 0.05
+    xs, xl, xc = 2.8, 6.0, 4.0
+    ci, cr, ct = (long_wave_speed(D, h) for h in (hi, hr, ht))
+    t_hit = (xc - 1.0) / ci
+    t_back = t_hit + (xc - xs) / cr + 1.2            # back at the seaward gauge 1.2 s after the reflected crest
+    sea = (pulse(t, xs, 1.0, hi, ci) + pulse(t, xs, xc, hr, -cr, t_hit)
+           + pulse(t, xs, xs, 0.03, long_wave_speed(D, 0.03), t_back))
+    t_far = t_hit + (xl - xc) / ct + 1.5
+    lee = pulse(t, xl, xc, ht, ct, t_hit) + pulse(t, xl, xl, 0.055, -long_wave_speed(D, 0.055), t_far)
+    k = coefficients(t, sea, lee, xs, xl, xc, D)
+    assert k.Kr == pytest.approx(hr / hi, abs=0.01)
+    assert k.Kt == pytest.approx(ht / hi, abs=0.01)
+
+
 def test_curtain_case_metrics_from_four_gauges():
     """The curtain scene's gauge layout (x_c - 8d, x_c - 6d | x_c + 10d, x_c + 12d): heights,
     coefficients, both celerities with sqrt(g (d + H)) beside them, the peak force."""

@@ -103,9 +103,12 @@ def coefficients(time, eta_seaward, eta_lee, x_seaward: float, x_lee: float, x_s
     """Kt, Kr, Kd from a seaward and a lee gauge (paper section 7.1, Eq. 20).
 
     The incident crest is the first at the seaward gauge; the reflected one is the highest
-    after the split time (half the round trip to the structure later); the transmitted one
-    the highest at the lee gauge. Energy coefficients compare the long-wave energy fluxes
-    c int eta^2 dt of the same separated passages.
+    after the split time (half the round trip to the structure later) and before as long
+    again past its expected passage; the transmitted one the highest at the lee gauge from
+    the structure's passage to as long again past the expected one. The bounds keep a later
+    wave (one reflected back off the far wall, or the flume's seiche) out of the pick.
+    Energy coefficients compare the long-wave energy fluxes c int eta^2 dt of the same
+    separated passages.
     """
     time = np.asarray(time, float)
     eta_s = np.asarray(eta_seaward, float)
@@ -115,13 +118,13 @@ def coefficients(time, eta_seaward, eta_lee, x_seaward: float, x_lee: float, x_s
     t_split = passage_split(x_seaward, x_structure, t_i, c_i)
     t_reflect = passage_split(x_seaward, x_structure, t_split, c_i)
     _require(time, t_reflect + 0.5 * (t_reflect - t_i), "reflected wave's passage at the seaward gauge")
-    t_r, h_r = crest(time, eta_s, (t_split, time[-1]), interior=True)
+    t_r, h_r = crest(time, eta_s, (t_split, 2.0 * t_reflect - t_split), interior=True)
     h_r = max(h_r, 0.0)
     t_r = t_r if np.isfinite(t_r) else t_reflect
     t_lee_expected = t_i + (x_lee - x_seaward) / c_i
     _require(time, t_lee_expected + 0.5 * (t_reflect - t_i), "transmitted wave's passage at the lee gauge")
     lee_start = t_i + (x_structure - x_seaward) / c_i
-    t_t, h_t = crest(time, eta_l, (lee_start, time[-1]), interior=True)
+    t_t, h_t = crest(time, eta_l, (lee_start, 2.0 * t_lee_expected - lee_start), interior=True)
     h_t = max(h_t, 0.0)
     t_t = t_t if np.isfinite(t_t) else t_lee_expected
     kt, kr = h_t / h_i, h_r / h_i
