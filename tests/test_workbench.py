@@ -104,8 +104,10 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
         assert cost["us"] == pytest.approx(other["us_per_particle_step"])   # the other case's, as it ran
     # at another smoothing length the pairs per particle differ: the measured cost is not reused
     smoother = load_study(str(flume_study(tmp_path, name="smoother", extra="[numerics]\nh_over_l0 = 1.3")))
-    us = [estimate_cost(c, store.measured_costs(root))["us"] for c in smoother.cases]
-    assert max(us) < 0.6 * min(r["us_per_particle_step"] for r in records)
+    for c in smoother.cases:   # the default's scaling by the pairs, not this machine's timing of h/l0 = 2
+        scene = c.scene()
+        assert estimate_cost(c, store.measured_costs(root))["us"] == pytest.approx(
+            step_cost_us(scene.depth / scene.spacing, (), 1.3))
     # nor at the same l0 in a deeper flume: twice the particles per depth, another working set
     deeper = flume_study(tmp_path, name="deeper").read_text().replace("depth = 0.1", "depth = 0.2")
     (tmp_path / "deeper.toml").write_text(deeper + f"l0 = [{study.cases[0].scene().spacing!r}]\n")
@@ -312,11 +314,42 @@ immersion = 0.9
     assert all(c.case_id in out for c in curtain.cases) and " 0.010 " in out  # l0 = d/20, not draft's d/12
 
 
+def test_reanalyse_recomputes_stored_metrics_from_the_series_and_keeps_the_budget(tmp_path, capsys):
+    """A stored metric from an older analysis (here: overwritten) is replaced by the one the
+    stored series give; the budget metrics, which need series the result lacks, are kept;
+    the case says it was reanalysed; a second pass changes nothing."""
+    root = store.workspace_root()
+    study = load_study(str(flume_study(tmp_path, eps="[0.3]")))
+    record, = run_study(study, root, jobs=1)
+    folder = store.case_dir(root, "tiny", record["case_id"])
+    right = record["metrics"]["celerity"]
+    ds = store.open_result(folder / "result.nc")
+    ds["celerity"] = ds["celerity"] * 0 + 1.5 * right
+    ds["energy_rise"] = ds["energy_rise"] * 0 + 0.5
+    store.write_result(folder / "result.nc", ds)
+    stale = dict(record, metrics=dict(record["metrics"], celerity=1.5 * right))
+    store.write_json(folder / "record.json", stale)
+    capsys.readouterr()
+    assert main(["reanalyse", "tiny"]) == 0
+    out = capsys.readouterr().out
+    assert f"celerity {1.5 * right:.4g} -> {right:.4g}" in out and "1 of 1 cases changed" in out
+    ds = xr.open_dataset(folder / "result.nc")
+    assert float(ds.celerity) == pytest.approx(right, rel=1e-12) and float(ds.energy_rise) == 0.5
+    assert ds.celerity.attrs["units"] == "m s-1" and "reanalyse" in ds.attrs["history"]
+    again = json.loads((folder / "record.json").read_text())
+    assert again["metrics"]["celerity"] == pytest.approx(right, rel=1e-12)
+    assert again["metrics"]["volume_change"] == record["metrics"]["volume_change"]
+    assert again["metrics_recomputed"]["git"]["commit"]
+    assert xr.open_dataset(root / "tiny" / "summary.nc").celerity.values.ravel()[0] == pytest.approx(right, rel=1e-12)
+    assert main(["reanalyse", "tiny"]) == 0
+    assert "0 of 1 cases changed" in capsys.readouterr().out
+
+
 def test_help_explains_every_verb_with_an_example(capsys):
     with pytest.raises(SystemExit):
         main(["--help"])
     text = capsys.readouterr().out
-    for verb in ("workbench study", "workbench status", "workbench show"):
+    for verb in ("workbench study", "workbench status", "workbench show", "workbench reanalyse"):
         assert verb in text
 
 

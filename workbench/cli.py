@@ -24,6 +24,7 @@ EPILOG = """examples:
   workbench list                                  the studies in the workspace
   workbench show 3f2a9c1b                         one case's record and metrics (unique id prefix)
   workbench report curtain_sweep                  redraw a study's figures from stored results
+  workbench reanalyse curtain_sweep               recompute stored cases' metrics with this version's analysis
   workbench converge curtain_sweep --metric Kt --tolerance 0.02   refine until Kt is known to +-0.02
 """
 FIDELITIES = ["draft", "paper", "fine"]
@@ -85,7 +86,29 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--fidelity", choices=FIDELITIES, help="the cases of this fidelity (default: the last run's)")
     r.add_argument("--trade-only", action="store_true",
                    help="of a suite, only its speed-accuracy trade (OUT/<suite>/trade.*), not each part's report")
+    a = sub.add_parser("reanalyse", parents=[ws], help="recompute stored cases' metrics from their records",
+                       description="Recompute the metrics of a study's finished cases from their stored series "
+                                   "with this version's analysis (no case is run), print what changed, rewrite "
+                                   "result.nc, record.json and summary.nc; redraw the report after it. Example: "
+                                   "workbench reanalyse curtain_sweep --fidelity paper")
+    a.add_argument("names", nargs="+", metavar="NAME")
+    a.add_argument("--fidelity", choices=FIDELITIES, help="the cases of this fidelity (default: the last run's)")
     return p
+
+
+def _reanalyse(root, names, fidelity) -> int:
+    from .reanalyse import reanalyse
+    for name in names:
+        for study in _stored_studies(root, name, fidelity):
+            changes = reanalyse(root, study)
+            for c in changes:
+                what = ", ".join(f"{k} {'-' if a is None else f'{a:.4g}'} -> {'-' if b is None else f'{b:.4g}'}"
+                                 for k, (a, b) in c["changed"].items())
+                error = f" ({c['metrics_error']})" if c["metrics_error"] else ""
+                print(f"{study.name} {c['case_id']} {c['grid_point']}: {what or 'no metric changed'}{error}")
+            print(f"{study.name}: {len(changes)} of {len(study.cases)} cases changed; "
+                  f"summary: {root / study.name / 'summary.nc'}")
+    return 0
 
 
 def _stored_study(root: Path, name: str, fidelity: str | None):
@@ -279,6 +302,8 @@ def main(argv=None) -> int:
             return _show(root, args.ids)
         if args.verb == "converge":
             return _converge(args, root)
+        if args.verb == "reanalyse":
+            return _reanalyse(root, args.names, args.fidelity)
         if args.verb == "report":
             for name in args.names:
                 studies = _stored_studies(root, name, args.fidelity)

@@ -80,15 +80,9 @@ def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None
             tau = np.sqrt(scene.depth / scene.numerics.gravity)
             snapshot_times = np.arange(0.0, case.duration, case.snapshot_interval * tau)
         result = solver.simulate(scene, case.duration, progress=progress, snapshot_times=snapshot_times)
-        sx = scene.structure_x if isinstance(scene.structure, (VerticalWall, Curtain)) else None
-        x_structure = scene.curtain_x if isinstance(scene.structure, Curtain) else sx
         metrics = budget(result.energy, result.volume, result.still_energy)
-        try:
-            metrics.update(case_metrics(case.kind, result.time, result.gauge_x, result.eta, result.force,
-                                        result.runup, scene.depth, x_structure))
-            record["metrics_error"] = None
-        except RecordTooShort as exc:
-            record["metrics_error"] = str(exc)
+        found, record["metrics_error"] = structure_metrics(case, scene, result)
+        metrics.update(found)
         record.update(status="done", end=store.now(), wall_seconds=_time.perf_counter() - start,
                       n_particles=result.n_particles, n_fluid=result.n_fluid, n_steps=result.n_steps,
                       solver_seconds=result.wall_seconds, us_per_particle_step=result.us_per_particle_step,
@@ -107,6 +101,19 @@ def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None
         store.write_json(folder / "record.json", record)
         progress_path.unlink(missing_ok=True)
     return record
+
+
+def structure_metrics(case: Case, scene: solver.Scene, series) -> tuple[dict, str | None]:
+    """A case's metrics from its records (``series`` has time, gauge_x, eta, force and
+    runup, as a solver result or a stored result.nc does), by scene kind; with the reason
+    in place of the metrics when the record is too short for them."""
+    sx = scene.structure_x if isinstance(scene.structure, (VerticalWall, Curtain)) else None
+    x_structure = scene.curtain_x if isinstance(scene.structure, Curtain) else sx
+    try:
+        return case_metrics(case.kind, series.time, series.gauge_x, series.eta, series.force, series.runup,
+                            scene.depth, x_structure), None
+    except RecordTooShort as exc:
+        return {}, str(exc)
 
 
 class ProgressBar:

@@ -241,9 +241,7 @@ def result_dataset(case, result, metrics: dict, record: dict) -> xr.Dataset:
             "depth": ((), float(v["depth"]), {"units": "m", "long_name": "still-water depth"}),
         },
     )
-    for name, value in metrics.items():
-        units, long_name = METRIC_ATTRS[name]
-        ds[name] = ((), float(value), {"units": units, "long_name": long_name})
+    set_metrics(ds, metrics)
     git = record["provenance"]["git"]
     ds.attrs = {
         "Conventions": "CF-1.10",
@@ -262,6 +260,13 @@ def result_dataset(case, result, metrics: dict, record: dict) -> xr.Dataset:
         "us_per_particle_step": float(result.us_per_particle_step),
     }
     return ds
+
+
+def set_metrics(ds: xr.Dataset, metrics: dict):
+    """Store each metric as a scalar variable of ``ds`` with its units and long name."""
+    for name, value in metrics.items():
+        units, long_name = METRIC_ATTRS[name]
+        ds[name] = ((), float(value), {"units": units, "long_name": long_name})
 
 
 def write_result(path: Path, ds: xr.Dataset):
