@@ -170,10 +170,10 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
     p = rho0 * g * np.clip(d - y, 0.0, None)
     near = np.flatnonzero((np.abs(x[:nf] - crest) < scene.tail)) if wave is not None and flow else []
     if len(near):
-        uu, vv = wave.velocity((x[near] - crest) / d, y[near] / d - 1.0)
+        uu, vv, pp = wave.flow((x[near] - crest) / d, y[near] / d - 1.0)
         scale = np.sqrt(g * d)
         u[near], v[near] = uu * scale, vv * scale
-        p[near] = np.clip(wave.pressure((x[near] - crest) / d, y[near] / d - 1.0), 0.0, None) * rho0 * g * d
+        p[near] = np.clip(pp, 0.0, None) * rho0 * g * d
     p[nf + nw:] = p[mirror[nf + nw:]]
 
     return Particles(x=x, y=y, u=u, v=v, p=p, m=m, kind=kind, side=side, mirror=mirror, face=face, normal=normal,

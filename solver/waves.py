@@ -83,17 +83,18 @@ def _conformal_map(zeta, shift, scale, mean, kk, gk):
     return z, dz
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _invert_map(xs, ys, etas, shift, scale, mean, kk, gk, froude):
     """Lab-frame velocities (U, V) at physical points: Newton on z(zeta) = x + i y.
 
     The start stretches the water column linearly onto the strip (sigma in [-1, 0]) and
-    each iterate is kept inside it, where the Fourier series converges.
+    each iterate is kept inside it, where the Fourier series converges. Each point is
+    independent: the threads split them, the result does not depend on how many.
     """
     n = xs.size
     u = np.empty(n)
     v = np.empty(n)
-    for i in range(n):
+    for i in numba.prange(n):
         target = xs[i] + 1j * ys[i]
         zeta = xs[i] / scale + 1j * ((ys[i] + 1.0) / (1.0 + etas[i]) - 1.0)
         for _ in range(100):
@@ -150,11 +151,16 @@ class ExactSolitaryWave:
         y = np.ascontiguousarray(y, dtype=float).ravel()
         return _invert_map(x, y, self.surface(x), self._shift, self._scale, self._mean, self._kk, self._gk, self.froude)
 
-    def pressure(self, x, y):
-        """p/(rho g d) at points inside the fluid, from Bernoulli in the wave's frame (steady)."""
+    def flow(self, x, y):
+        """(u, v, p) at points inside the fluid: the velocity (``velocity``) and p/(rho g d)
+        from Bernoulli in the wave's frame (steady), from one inversion of the map."""
         u, v = self.velocity(x, y)
         y = np.asarray(y, dtype=float).ravel()
-        return 0.5 * self.froude**2 - 0.5 * ((u - self.froude) ** 2 + v**2) - y
+        return u, v, 0.5 * self.froude**2 - 0.5 * ((u - self.froude) ** 2 + v**2) - y
+
+    def pressure(self, x, y):
+        """p/(rho g d) at points inside the fluid (``flow``)."""
+        return self.flow(x, y)[2]
 
     def mass(self) -> float:
         """Integral of eta dx over the wave, in d^2."""
