@@ -1,7 +1,7 @@
 """Per-particle-step cost of the ISPH step, its split by stage, PCG iterations, threads,
 scaling with particle count and peak memory.
 
-    python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2]
+    python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2] [--repeat 1]
                                [--h-over-l0 2.0] [--kernel cubic] [--dummy-layers 3] [--viscosity 1e-6]
     python benchmarks/speed.py --ladder [--steps 10]
 
@@ -10,7 +10,10 @@ records included) of two scenes after a warm-up run (numba compiled and cached),
 thread count: the paper's curtain flume (eps = 0.3, d_immer/d = 0.5) and a
 vertical-wall flume (eps = 0.3), both d = 0.2 m. It prints us per particle-step, PCG
 iterations per step, the speed-up over one thread, the split by stage (each numba kernel
-is one call from Python, so cProfile times it) and the peak resident memory.
+is one call from Python, so cProfile times it) and the peak resident memory. With
+``--repeat N`` each thread count runs N times, the counts in turn, and the fastest run
+is kept (its split printed, all N listed): on a VM whose cores are shared with others a
+single run scatters by +-10-25%, the fastest of a few is the least disturbed.
 ``--h-over-l0``, ``--kernel``, ``--dummy-layers`` and ``--viscosity`` set those numerics
 (the knobs that set the pairs per particle and what each costs, the particles behind each
 wall, and whether the predictor reads the pairs: at nu0 = 0 it does not).
@@ -129,6 +132,9 @@ def main():
     ap.add_argument("--fidelity", default="paper", choices=["draft", "paper", "fine"])
     ap.add_argument("--steps", type=int, help="timed steps (default: 60, or 10 per rung of the ladder)")
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts (default 1,2)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="measure each thread count this many times, in turn, and keep the fastest (default 1): "
+                         "on a VM whose cores are shared, the least disturbed run")
     ap.add_argument("--ladder", action="store_true", help="the l0 ladder of the wall scene, one thread")
     ap.add_argument("--h-over-l0", type=float, default=2.0, help="smoothing length h / l0 (default: the paper's 2)")
     ap.add_argument("--kernel", default="cubic", choices=list(KERNELS),
@@ -146,13 +152,19 @@ def main():
     numerics = solver.Numerics(h_over_l0=args.h_over_l0, kernel=args.kernel, dummy_layers=args.dummy_layers,
                                viscosity=args.viscosity)
     for name, scene in scenes(fidelity=args.fidelity, numerics=numerics).items():
+        runs = {t: [] for t in threads}
+        for _ in range(args.repeat):  # thread counts in turn, so that a slow spell of the VM hits each alike
+            for t in threads:
+                runs[t].append(measure(scene, args.steps, t))
         one = None
         for t in threads:
-            result, its, shares = measure(scene, args.steps, t)
+            result, its, shares = min(runs[t], key=lambda run: run[0].us_per_particle_step)
             us = result.us_per_particle_step
             one = one or us
+            spread = ("" if args.repeat == 1 else f"  best of {args.repeat}, " + " ".join(
+                f"{run[0].us_per_particle_step:.2f}" for run in runs[t]))
             print(f"{name:8s} l0 = {scene.spacing * 100:.2f} cm  {result.n_particles:6d} particles  {t} thread{'s' if t > 1 else ' '}  "
-                  f"{us:6.2f} us/particle-step (x{one / us:.2f})  {its:5.1f} PCG its/step")
+                  f"{us:6.2f} us/particle-step (x{one / us:.2f})  {its:5.1f} PCG its/step{spread}")
             print("         split: " + ", ".join(f"{k} {100 * v:.0f}%" for k, v in
                                                  sorted(shares.items(), key=lambda kv: -kv[1])))
     print(f"peak memory {peak_mib():.0f} MiB")
