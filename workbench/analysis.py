@@ -106,7 +106,7 @@ def coefficients(time, eta_seaward, eta_lee, x_seaward: float, x_lee: float, x_s
     after the split time (half the round trip to the structure later) and before as long
     again past its expected passage; the transmitted one the highest at the lee gauge from
     the structure's passage to as long again past the expected one. The bounds keep a later
-    wave (one reflected back off the far wall, or the flume's seiche) out of the pick.
+    wave (one sent back by an end wall of the flume) out of the pick.
     Energy coefficients compare the long-wave energy fluxes c int eta^2 dt of the same
     separated passages.
     """
