@@ -11,10 +11,12 @@ import pytest
 import xarray as xr
 
 from workbench import store
+from workbench.analysis import VERSION as ANALYSIS_VERSION
 from workbench.cli import main
 from workbench.runner import run_study
 from workbench.study import (StudyError, case_id, estimate_cost, load_studies, load_study, numerics_changes,
                              step_cost_us)
+from workbench.tables import case_table
 
 from conftest import flume_study
 
@@ -327,8 +329,11 @@ def test_reanalyse_recomputes_stored_metrics_from_the_series_and_keeps_the_budge
     ds["celerity"] = ds["celerity"] * 0 + 1.5 * right
     ds["energy_rise"] = ds["energy_rise"] * 0 + 0.5
     store.write_result(folder / "result.nc", ds)
+    assert record["analysis_version"] == ANALYSIS_VERSION
     stale = dict(record, metrics=dict(record["metrics"], celerity=1.5 * right))
+    del stale["analysis_version"]                   # as a case run before the versions were recorded
     store.write_json(folder / "record.json", stale)
+    assert "workbench reanalyse tiny" in case_table(root, study)["note"][0]
     capsys.readouterr()
     assert main(["reanalyse", "tiny"]) == 0
     out = capsys.readouterr().out
@@ -339,10 +344,18 @@ def test_reanalyse_recomputes_stored_metrics_from_the_series_and_keeps_the_budge
     again = json.loads((folder / "record.json").read_text())
     assert again["metrics"]["celerity"] == pytest.approx(right, rel=1e-12)
     assert again["metrics"]["volume_change"] == record["metrics"]["volume_change"]
-    assert again["metrics_recomputed"]["git"]["commit"]
+    assert again["metrics_recomputed"]["git"]["commit"] and again["analysis_version"] == ANALYSIS_VERSION
+    assert "reanalyse" not in case_table(root, study)["note"][0]
     assert xr.open_dataset(root / "tiny" / "summary.nc").celerity.values.ravel()[0] == pytest.approx(right, rel=1e-12)
     assert main(["reanalyse", "tiny"]) == 0
     assert "0 of 1 cases changed" in capsys.readouterr().out
+    # a case whose metrics the new analysis leaves alone is only stamped: its result is not rewritten
+    store.write_json(folder / "record.json", {k: v for k, v in again.items() if k != "analysis_version"})
+    written = (folder / "result.nc").stat().st_mtime_ns
+    assert main(["reanalyse", "tiny"]) == 0
+    assert "0 of 1 cases changed" in capsys.readouterr().out
+    assert json.loads((folder / "record.json").read_text())["analysis_version"] == ANALYSIS_VERSION
+    assert (folder / "result.nc").stat().st_mtime_ns == written
 
 
 def test_help_explains_every_verb_with_an_example(capsys):

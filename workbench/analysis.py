@@ -15,6 +15,11 @@ import numpy as np
 from scipy.signal import find_peaks
 
 GRAVITY = 9.81
+# The metrics' definitions, raised whenever one changes, so that a case computed before says
+# so (``tables.case_table``) and ``workbench reanalyse`` can recompute it from its series:
+# 1: the reflected and transmitted crests searched to the end of the record;
+# 2: searched in bounded windows (``coefficients``).
+VERSION = 2
 
 
 class RecordTooShort(ValueError):

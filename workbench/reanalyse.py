@@ -6,7 +6,8 @@ The budget metrics (energy rise and loss, volume change) need series the result 
 store (the volume's), so they are kept as computed at run time. Every case whose metrics
 change gets its result.nc and record.json rewritten (atomically), its history and record
 saying when and by which commit the metrics were recomputed; then summary.nc is rebuilt
-(left as it is when no case changed).
+(left as it is when no case changed). Every case's record gets this analysis's version
+(``analysis.VERSION``), changed or not.
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from . import store
+from .analysis import VERSION
 from .runner import structure_metrics, write_summary
 from .study import Study
 
@@ -47,6 +49,8 @@ def reanalyse(root: Path, study: Study) -> list[dict]:
             changed = {k: (old.get(k), found.get(k)) for k in sorted(set(old) | set(found))
                        if not _same(old.get(k), found.get(k))}
             if not changed and error == record.get("metrics_error"):
+                if record.get("analysis_version", 1) < VERSION:
+                    store.write_json(folder / "record.json", dict(record, analysis_version=VERSION))
                 continue
             stamp, git = store.now(), store.provenance()["git"]
             ds = ds.drop_vars(list(old))
@@ -56,6 +60,7 @@ def reanalyse(root: Path, study: Study) -> list[dict]:
             record["metrics"] = {k: v for k, v in record["metrics"].items() if k in BUDGET_METRICS} | found
             record["metrics_error"] = error
             record["metrics_recomputed"] = {"time": stamp, "git": git}
+            record["analysis_version"] = VERSION
             store.write_result(folder / "result.nc", ds)
             store.write_json(folder / "record.json", record)
             changes.append({"case_id": case.case_id, "grid_point": case.grid_point, "changed": changed,

@@ -29,6 +29,7 @@ import solver
 from solver.scene import Curtain, VerticalWall
 
 from . import store
+from .analysis import VERSION as ANALYSIS_VERSION
 from .analysis import RecordTooShort, budget, case_metrics
 from .study import KEY_UNITS, Case, Study, estimate_cost
 
@@ -86,7 +87,7 @@ def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None
         record.update(status="done", end=store.now(), wall_seconds=_time.perf_counter() - start,
                       n_particles=result.n_particles, n_fluid=result.n_fluid, n_steps=result.n_steps,
                       solver_seconds=result.wall_seconds, us_per_particle_step=result.us_per_particle_step,
-                      l0=scene.spacing, metrics=metrics)
+                      l0=scene.spacing, metrics=metrics, analysis_version=ANALYSIS_VERSION)
         if len(snapshot_times):
             store.write_snapshots(folder / SNAPSHOT_FILE, store.snapshot_dataset(case, result, scene.depth))
         store.write_result(folder / "result.nc", store.result_dataset(case, result, metrics, record))
