@@ -47,11 +47,10 @@ def case_table(root, study: Study, every_metric: bool = False) -> pd.DataFrame:
                        else (rec.get("metrics_error") or ""))
         if rec.get("reused_from"):
             row["note"] = f"reused from {rec['reused_from']}"
-        if status[case.case_id] == "done" and rec.get("analysis_version", 1) < ANALYSIS_VERSION:
-            stale = (f"metrics of analysis version {rec.get('analysis_version', 1)} (now {ANALYSIS_VERSION}): "
-                     f"workbench reanalyse {study.name}")
-            row["note"] = "; ".join(n for n in (stale, row["note"]) if n)
-        row["note"] = "; ".join(n for n in (case.lattice_note(), case.far_wall_note(), row["note"]) if n)
+        stale = (f"metrics of analysis version {rec.get('analysis_version', 1)} (now {ANALYSIS_VERSION}): "
+                 f"workbench reanalyse {study.name}"
+                 if status[case.case_id] == "done" and rec.get("analysis_version", 1) < ANALYSIS_VERSION else "")
+        row["note"] = "; ".join(n for n in (case.lattice_note(), case.far_wall_note(), stale, row["note"]) if n)
         rows.append(row)
     return pd.DataFrame(rows)
 
