@@ -316,6 +316,23 @@ immersion = 0.9
     assert all(c.case_id in out for c in curtain.cases) and " 0.010 " in out  # l0 = d/20, not draft's d/12
 
 
+def test_a_study_named_by_its_file_reads_back_from_the_workspace(tmp_path, capsys):
+    """A study file without a name in [study] is named by its file's stem; status, list and
+    reanalyse find its cases from the workspace's saved copy (they read it as pending when
+    the copy's own file name, study.json, named it)."""
+    root = store.workspace_root()
+    text = flume_study(tmp_path, name="unnamed", eps="[0.3]").read_text().replace('name = "unnamed"\n', "")
+    (tmp_path / "unnamed.toml").write_text(text)
+    assert "name =" not in text
+    record, = run_study(load_study(str(tmp_path / "unnamed.toml")), root, jobs=1)
+    capsys.readouterr()
+    assert main(["status", "unnamed", "--format", "csv"]) == 0
+    out = capsys.readouterr().out
+    assert record["case_id"] in out and ",done," in out and "pending" not in out
+    assert main(["list"]) == 0
+    assert "unnamed: 1 done" in capsys.readouterr().out
+
+
 def test_reanalyse_recomputes_stored_metrics_from_the_series_and_keeps_the_budget(tmp_path, capsys):
     """A stored metric from an older analysis (here: overwritten) is replaced by the one the
     stored series give; the budget metrics, which need series the result lacks, are kept;

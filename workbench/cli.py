@@ -119,7 +119,9 @@ def _stored_study(root: Path, name: str, fidelity: str | None):
     saved = store.saved_study(root, Path(name).stem if name.endswith(".toml") else name)
     if saved is None:
         return load_study(name, fidelity)
-    path, parts = root / saved["name"] / "study.json", [saved["part"]] if saved.get("part") else None
+    # parsed under the file name it ran from: a study (or suite) without a name in its
+    # [study] ([suite]) table is named by its file's stem
+    path, parts = Path(saved["file"]), [saved["part"]] if saved.get("part") else None
     study = parse_studies(saved["text"], path, fidelity, parts)[0]
     if fidelity is None and study.fidelity != saved["fidelity"]:
         study = parse_studies(saved["text"], path, saved["fidelity"], parts)[0]
