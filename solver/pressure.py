@@ -259,8 +259,7 @@ def _precondition(dinv, lf, agg, count, cols, vals, r, rc, z):
         z[i] = r[i] * dinv[i]
     rc[:] = 0.0
     for i in range(r.size):
-        s = r[i]
-        rc[agg[i]] += s
+        rc[agg[i]] += r[i]
         for k in range(count[i]):
             rc[cols[i, k]] -= vals[i, k] * z[i]
     _coarse_solve(lf, rc)

@@ -29,8 +29,7 @@ import solver
 from solver.scene import Curtain, VerticalWall
 
 from . import store
-from .analysis import VERSION as ANALYSIS_VERSION
-from .analysis import RecordTooShort, budget, case_metrics
+from .analysis import VERSION as ANALYSIS_VERSION, RecordTooShort, budget, case_metrics
 from .study import KEY_UNITS, Case, Study, estimate_cost
 
 PROGRESS_FILE = "progress.json"
