@@ -94,41 +94,47 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
         start[c + 1] += start[c]
     fill = start[:-1].copy()
     order = np.empty(n, np.int32)
+    xo = np.empty(n)  # the coordinates in cell order: the candidates of a cell column are read contiguously
+    yo = np.empty(n)
     for i in range(n):
-        order[fill[cell[i]]] = i
+        j = fill[cell[i]]
+        order[j] = i
+        xo[j] = x[i]
+        yo[j] = y[i]
         fill[cell[i]] += 1
     r2 = radius * radius
     max_nb = table.shape[1]
     count = np.zeros(n_active, np.int64)
     overflow = np.zeros(n_active, np.bool_)
     for a in numba.prange(n_active):
-        cx = int((x[a] - xmin) / radius)
-        cy = int((y[a] - ymin) / radius)
+        xa, ya = x[a], y[a]
+        cx = int((xa - xmin) / radius)
+        cy = int((ya - ymin) / radius)
+        low, high = max(cy - 1, 0), min(cy + 2, ncy)
         k = 0
         partial = 0.0
         for ix in range(max(cx - 1, 0), min(cx + 2, ncx)):
-            for iy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                c = ix * ncy + iy
-                for j in range(start[c], start[c + 1]):
-                    b = order[j]
-                    if b == a:
-                        continue
-                    dx = x[a] - x[b]
-                    dy = y[a] - y[b]
-                    if dx * dx + dy * dy >= r2:
-                        continue
-                    w = pair_weight(x[a], y[a], side[a], x[b], y[b], side[b], curtain_x, curtain_tip, band, crossing)
-                    if w > 0.0:
-                        if k == max_nb:
-                            overflow[a] = True
-                            break
-                        table[a, k] = b
-                        if w < 1.0 and partial == 0.0:
-                            partial = 1.0
-                            weight[a, :k] = 1.0  # the row's weights so far, written once it needs them
-                        if partial != 0.0:
-                            weight[a, k] = w
-                        k += 1
+            # cells (ix, low..high-1) are consecutive in the cell index: one range of candidates
+            for j in range(start[ix * ncy + low], start[ix * ncy + high]):
+                dx = xa - xo[j]
+                dy = ya - yo[j]
+                if dx * dx + dy * dy >= r2:
+                    continue
+                b = order[j]
+                if b == a:
+                    continue
+                w = pair_weight(xa, ya, side[a], xo[j], yo[j], side[b], curtain_x, curtain_tip, band, crossing)
+                if w > 0.0:
+                    if k == max_nb:
+                        overflow[a] = True
+                        break
+                    table[a, k] = b
+                    if w < 1.0 and partial == 0.0:
+                        partial = 1.0
+                        weight[a, :k] = 1.0  # the row's weights so far, written once it needs them
+                    if partial != 0.0:
+                        weight[a, k] = w
+                    k += 1
         count[a] = k
         weight[a, max_nb] = partial
     return count, not overflow.any()
