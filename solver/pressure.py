@@ -70,7 +70,7 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
 
 @numba.njit(cache=True, parallel=True)
 def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight,
-                 h, kernel, unknown, n_unknown, known, neumann, tangent):
+                 h, kernel, unknown, n_unknown, known, neumann, tangent, work):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
@@ -81,7 +81,12 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     its known part moves to the right-hand side (on tangential axes u* would add a spurious
     (rho0/dt) u_t dx). Other known neighbours (the free surface) contribute A_ab known_b.
     A_ab carries the pair's weight (``neighbours.pair_weight``: below 1 only across a
-    curtain's tip band), the same from either end, so the matrix stays symmetric."""
+    curtain's tip band), the same from either end, so the matrix stays symmetric.
+
+    ``work`` = (int32, float64, int32, float64) arrays of at least n_unknown + the rows'
+    pair counts entries (``ppe_work``), kept from step to step: fresh arrays of that size
+    each step (~27 MB at paper fidelity) cost ~4,600 page faults a step, which the
+    threads take one at a time. indices and data are views into the last two."""
     # one pass over the pairs into rows of room 1 + count[a] (the diagonal and every
     # neighbour), then the rows packed into CSR
     room = np.zeros(n_unknown + 1, np.int64)
@@ -90,8 +95,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
             room[unknown[a] + 1] = count[a] + 1
     for i in range(n_unknown):
         room[i + 1] += room[i]
-    loose_indices = np.empty(room[-1], np.int32)
-    loose_data = np.empty(room[-1])
+    loose_indices, loose_data, packed_indices, packed_data = work
     filled = np.zeros(n_unknown, np.int64)
     bc = np.zeros(n_unknown)
     for a in numba.prange(n_active):
@@ -133,13 +137,22 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     indptr = np.zeros(n_unknown + 1, np.int64)
     for i in range(n_unknown):
         indptr[i + 1] = indptr[i] + filled[i]
-    indices = np.empty(indptr[-1], np.int32)
-    data = np.empty(indptr[-1])
+    indices = packed_indices[:indptr[-1]]
+    data = packed_data[:indptr[-1]]
     for i in numba.prange(n_unknown):
         for q in range(filled[i]):
             indices[indptr[i] + q] = loose_indices[room[i] + q]
             data[indptr[i] + q] = loose_data[room[i] + q]
     return indptr, indices, data, bc
+
+
+def ppe_work(size, work=None):
+    """``assemble_ppe``'s work arrays for ``size`` entries: ``work`` itself when it is large
+    enough, else new ones with a quarter to spare."""
+    if work is not None and work[0].size >= size:
+        return work
+    size = int(1.25 * size)
+    return np.empty(size, np.int32), np.empty(size), np.empty(size, np.int32), np.empty(size)
 
 
 def surface_penalty(indptr, data, bc, rows, degree, target):

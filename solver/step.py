@@ -7,11 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kernel import kernel_w
+from .memory import keep_freed_memory
 from .neighbours import MAX_NEIGHBOURS, build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, density_and_divergence, filter_surface_velocity, predictor,
                         pressure_gradient, shift_particles, surface_degree, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
-from .pressure import assemble_ppe, coarse_aggregates, solve_pcg, surface_penalty
+from .pressure import assemble_ppe, coarse_aggregates, ppe_work, solve_pcg, surface_penalty
 from .scene import Numerics
 
 RESORT_EVERY = 20  # steps between cell-order sorts of the fluid particles
@@ -63,6 +64,7 @@ class ISPHState:
     particles stay where ``build_particles`` put them."""
 
     def __init__(self, particles: Particles, numerics: Numerics, l0: float):
+        keep_freed_memory()
         self.p_ = particles
         self.num = numerics
         self.l0 = l0
@@ -99,6 +101,7 @@ class ISPHState:
         self.mirrored = self.kind == DUMMY if numerics.walls == "ppe" else self.kind != FLUID
         self.surface_layer = SurfaceLayer(l0, self.h, float(self.m[self.nf]), numerics)
         self.wet = np.ones(n)
+        self.ppe_work = None
 
     def time_step(self) -> float:
         """dt = C min(l0 / Vmax, l0^2 / nu0), Eqs (18)-(19), Vmax floored at sqrt(g l0)."""
@@ -176,10 +179,11 @@ class ISPHState:
         p[:na] = np.where(self.surface, 0.0, p[:na])
         fluid_surface = np.flatnonzero(self.surface[:nf])
         p[fluid_surface] = self._surface_pressure(rho_a[fluid_surface])
+        self.ppe_work = ppe_work(interior.size + int(self.count[interior].sum()), self.ppe_work)
         indptr, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, kern, unknown, interior.size,
-            p, neumann, tangent)
+            p, neumann, tangent, self.ppe_work)
         pulled = np.flatnonzero((self.degree > 0.0) & (self.degree < DIRICHLET_DEGREE))
         if pulled.size:
             surface_penalty(indptr, data, bc, unknown[pulled], self.degree[pulled],

@@ -13,7 +13,7 @@ from solver.kernel import CUBIC, KERNELS
 from solver.neighbours import build_neighbours, neighbour_table
 from solver.operators import ANCHOR_RAMP, density_and_divergence, pressure_gradient, surface_degree
 from solver.particles import FLUID, build_particles
-from solver.pressure import assemble_ppe, coarse_aggregates, solve_pcg
+from solver.pressure import assemble_ppe, coarse_aggregates, ppe_work, solve_pcg
 
 D = 0.2
 
@@ -62,7 +62,8 @@ def ppe_matrix(s, dt=1e-3):
     indptr, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
                                              p.side, p.curtain, s["wet"], p.n_active, s["table"], s["count"],
                                              s["weight"], s["h"], s["kernel"], s["unknown"], s["interior"].size, known,
-                                             num.rho0 / dt, num.rho0)
+                                             num.rho0 / dt, num.rho0,
+                                             ppe_work(s["interior"].size + int(s["count"].sum())))
     n = s["interior"].size
     return sp.csr_matrix((data, indices, indptr), shape=(n, n)), indptr, indices, data, bc
 
