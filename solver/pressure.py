@@ -211,14 +211,16 @@ def _coarse_columns(indptr, indices, data, agg):
     vals = np.zeros((n, COARSE_WIDTH))
     for i in numba.prange(n):
         k = 0
+        q = 0
         for p in range(indptr[i], indptr[i + 1]):
             a = agg[indices[p]]
-            q = 0
-            while q < k and cols[i, q] != a:
-                q += 1
-            if q == k:
-                cols[i, k] = a
-                k += 1
+            if q == k or cols[i, q] != a:  # not the last entry's aggregate (neighbours come cell by cell)
+                q = 0
+                while q < k and cols[i, q] != a:
+                    q += 1
+                if q == k:
+                    cols[i, k] = a
+                    k += 1
             vals[i, q] += data[p]
         count[i] = k
     return count, cols, vals
