@@ -84,9 +84,12 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     curtain's tip band), the same from either end, so the matrix stays symmetric.
 
     ``work`` = (int32, float64, int32, float64) arrays of at least n_unknown + the rows'
-    pair counts entries (``ppe_work``), kept from step to step: fresh arrays of that size
-    each step (~27 MB at paper fidelity) cost ~4,600 page faults a step, which the
-    threads take one at a time. indices and data are views into the last two."""
+    pair counts entries (``ppe_work``), kept from step to step (indices and data are views
+    into the last two): fresh arrays of that size each step (~27 MB at paper fidelity,
+    ~100 MB at fine) are page-faulted in again each step wherever glibc serves them from
+    fresh pages, always above its 32 MiB ceiling for reusing freed blocks: a fine curtain
+    run took 17,355 minor faults a step and 4.53 us per particle-step, 104 and 3.81 with
+    the arrays kept."""
     # one pass over the pairs into rows of room 1 + count[a] (the diagonal and every
     # neighbour), then the rows packed into CSR
     room = np.zeros(n_unknown + 1, np.int64)

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kernel import kernel_w
-from .memory import keep_freed_memory
 from .neighbours import MAX_NEIGHBOURS, build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, density_and_divergence, filter_surface_velocity, predictor,
                         pressure_gradient, shift_particles, surface_degree, wall_pressure, wall_wetness)
@@ -64,7 +63,6 @@ class ISPHState:
     particles stay where ``build_particles`` put them."""
 
     def __init__(self, particles: Particles, numerics: Numerics, l0: float):
-        keep_freed_memory()
         self.p_ = particles
         self.num = numerics
         self.l0 = l0

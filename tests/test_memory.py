@@ -1,5 +1,5 @@
-"""A step reuses its memory: the PPE's work arrays are kept, and freed temporaries stay in
-the process (``solver.memory``), so a step does not page-fault them in again."""
+"""A step reuses its memory: the PPE's work arrays are kept from step to step, so a step
+does not page-fault them in again (``pressure.assemble_ppe``)."""
 import platform
 import resource
 
