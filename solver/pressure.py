@@ -88,8 +88,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     into the last two): fresh arrays of that size each step (~27 MB at paper fidelity,
     ~100 MB at fine) are page-faulted in again each step wherever glibc serves them from
     fresh pages, always above its 32 MiB ceiling for reusing freed blocks: a fine curtain
-    run took 17,355 minor faults a step and 4.53 us per particle-step, 104 and 3.81 with
-    the arrays kept."""
+    run took 17,355 minor faults a step, 104-131 with the arrays kept."""
     # one pass over the pairs into rows of room 1 + count[a] (the diagonal and every
     # neighbour), then the rows packed into CSR
     room = np.zeros(n_unknown + 1, np.int64)
