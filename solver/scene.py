@@ -97,7 +97,10 @@ class Numerics:
                   eps 0.05-0.1), but force maxima 4-9% higher at eps 0.4-0.6; both come
                   to ~1.52-1.53 rho g d^2 at eps 0.5 by d/40, the spline within 1.1% of it
                   at d/20, Wendland 5.6% above (README "The kernel"); default: the spline
-    viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2)
+    viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2). Default 0: the paper's
+                  1e-6 (water) moved Kt by 0.001, Kr by 0.003 and F_max by 0.000 rho g d^2
+                  (curtain eps 0.3, d_immer/d 0.75, d/12) at these Reynolds numbers and its
+                  pair pass costs 4-9% of a step; ``Numerics.paper()`` keeps 1e-6
     surface_threshold  a particle whose summation density is below (1 - threshold) rho0
                   is a free-surface (Dirichlet) particle. The paper's test (4.2) is
                   |rho - rho0| > 0.01 rho0; the code is one-sided in every mode,
@@ -137,7 +140,12 @@ class Numerics:
                   layers would put the surface ~1.5 l0 too deep
     source        PPE source: "density" is the paper's density invariance (Eq. 10);
                   "mixed" adds the velocity divergence to a fraction
-                  ``density_relaxation`` of the density term (Asai et al. 2012), whose
+                  ``density_relaxation`` of the density term (Asai et al. 2012; default 0.1,
+                  per step at C 0.1: at 0.3 the term drove the curtain force's oscillation
+                  and impact spikes, the paper curtain cases' step-to-step noise 1.0-3.2% of
+                  the peak against 0.6-2.1% and raw/tau-20 maxima up to 1.49 against 1.12,
+                  the wall's eps 0.5 run-up -10.2% of Su & Mirie against -2.0%; it costs
+                  crest at coarse spacings, Kt of a flume with no curtain 0.93 at d/8), whose
                   density is the summation density at r(t), Asai's rho^n. Taken at r*
                   (as Eq. 10 does), the predictor's fall g dt^2 onto the bed read as
                   compression: still water settled ~0.6 g dt^2 above its lattice and the fluid's
@@ -154,8 +162,10 @@ class Numerics:
                   form, exact for linear pressure at the free surface)
     position_update  "centred" (paper Eq. 8) or "projected": r* + dt (u(t+1) - u*), the
                   displacement the PPE's density target assumes
-    ppe_tolerance relative residual |r|/|b| at which the preconditioned CG stops (1e-5:
-                  the paper's 0.1 Pa between iterates is ~5e-5 of rho g d at d = 0.2 m)
+    ppe_tolerance relative residual |r|/|b| at which the preconditioned CG stops. Default
+                  1e-4: over both paper tables every metric within 0.003 (Kt, run-up/d) and
+                  0.44% (forces) of 1e-5's with 35-50% fewer iterations (the paper's 0.1 Pa
+                  between iterates is ~5e-5 of rho g d at d = 0.2 m)
     ppe_max_iterations  the solve fails (a blow-up) past this many iterations
     shifting      particle-shifting coefficient A of D = A h^2 (Lind et al. 2012), 0 = off
     tip_band      height (in l0) above a curtain's tip through which fluid on its two faces
@@ -210,13 +220,13 @@ class Numerics:
     courant: float = 0.1
     h_over_l0: float = 2.0
     kernel: str = "cubic"
-    viscosity: float = 1.0e-6
+    viscosity: float = 0.0
     surface_threshold: float = 0.005
     surface_anchor: float = 0.05
     surface_ramp: float = 0.002
     source: str = "mixed"
-    density_relaxation: float = 0.3
-    ppe_tolerance: float = 1.0e-5
+    density_relaxation: float = 0.1
+    ppe_tolerance: float = 1.0e-4
     ppe_max_iterations: int = 2000
     walls: str = "mirror"
     surface_pressure: str = "hydrostatic"
@@ -240,10 +250,11 @@ class Numerics:
     def paper(cls, **changes) -> "Numerics":
         """The paper's scheme as printed: density-invariance source (10), symmetric
         gradient (14), wall particles in the PPE with dummies at the wall's pressure
-        (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), no shifting,
-        a sharp cut between the curtain's faces at its tip, every step's corrections once per
-        step."""
-        base = dict(source="density", density_relaxation=1.0, gradient="symmetric", walls="ppe",
+        (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), water's
+        laminar viscosity (2), no shifting, a sharp cut between the curtain's faces at its
+        tip, every step's corrections once per step, the PCG to a residual of 1e-5."""
+        base = dict(source="density", density_relaxation=1.0, viscosity=1.0e-6, ppe_tolerance=1.0e-5,
+                    gradient="symmetric", walls="ppe",
                     surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, surface_ramp=0.0,
                     position_update="centred", shifting=0.0,
                     surface_filter=0.0, tip_band=0.0, tip_crossing=0.0, rate_courant=0.0)
