@@ -293,6 +293,27 @@ def test_a_suite_holds_studies_of_different_scenes_and_counts_a_shared_case_once
     assert "is a suite of 3 studies; name one of them: trade-wall" in capsys.readouterr().err
 
 
+def test_a_suites_numerics_are_every_parts_under_its_own_and_its_grid(tmp_path):
+    """A suite's [numerics] pins a scheme for all its parts (the trade study keeps the
+    scheme its stored ladders measured): a part's own numerics and grid still win."""
+    p = tmp_path / "trade.toml"
+    p.write_text(SUITE.replace('[part.wall.study]', '[numerics]\ndensity_relaxation = 0.3\ncourant = 0.3\n'
+                               '[part.wall.study]')
+                 + '[part.again.numerics]\ndensity_relaxation = 0.2\n')
+    wall, curtain, again = load_studies(str(p))
+    assert [c.values["courant"] for c in wall.cases] == [0.1, 0.2]          # the grid's
+    assert {c.values["density_relaxation"] for c in wall.cases + curtain.cases} == {0.3}
+    assert {c.values["courant"] for c in curtain.cases} == {0.3}
+    assert again.cases[0].values["density_relaxation"] == 0.2               # the part's own
+    (tmp_path / "plain.toml").write_text(SUITE)
+    plain, = load_studies(str(tmp_path / "plain.toml"), parts=["again"])
+    assert plain.cases[0].case_id != again.cases[0].case_id                 # the scheme is in the id
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SUITE.replace('[part.wall.study]', '[numerics]\ndensity_relax = 0.3\n[part.wall.study]'))
+    with pytest.raises(StudyError, match=r"\[numerics\] unknown key 'density_relax'"):
+        load_studies(str(bad))
+
+
 def test_status_of_a_suite_part_replays_the_fidelity_it_ran_at_and_no_other_parts(tmp_path, capsys):
     p = tmp_path / "edges.toml"
     p.write_text(SUITE + """[part.deep.study]

@@ -14,7 +14,8 @@ A study answers one scientific question. Its file holds
                 tau for the report's particle figure and animation
 
 A suite file (``[suite]`` and ``[part.NAME]`` tables, each a study's sections) holds several
-such studies, run one after the other (``load_studies``).
+such studies, run one after the other (``load_studies``); a suite's own ``[numerics]`` is
+every part's, under the part's own.
 
 Everything is checked before anything runs; errors name the file, the key, the value
 and what is allowed. A case's id is the hash of its canonical state point (every value
@@ -332,7 +333,9 @@ def load_studies(name_or_path: str, fidelity: str | None = None, parts: list | N
     description, fidelity) holds studies that one question needs but one grid cannot
     cross, e.g. several scenes, or knobs varied one at a time: each ``[part.NAME]`` table is
     a study file's content ([part.NAME.study], [part.NAME.scene], ...), run and stored as
-    the study SUITE-NAME."""
+    the study SUITE-NAME. A ``[numerics]`` table beside ``[suite]`` holds settings every
+    part takes (e.g. the scheme kept runs measured); a part's own [part.NAME.numerics] and
+    [part.NAME.grid] override it."""
     path = resolve(name_or_path)
     return parse_studies(path.read_text(), path, fidelity, parts)
 
@@ -346,9 +349,11 @@ def parse_studies(text: str, path, fidelity: str | None = None, parts: list | No
         if parts:
             raise StudyError(f"--part {parts[0]}: {path} is a study, not a suite; drop --part")
         return [parse_doc(doc, text, path, fidelity)]
-    unknown = set(doc) - {"suite", "part"}
+    unknown = set(doc) - {"suite", "part", "numerics"}
     if unknown:
-        raise StudyError(f"{path}: unknown section [{sorted(unknown)[0]}] in a suite; allowed: [suite], [part.NAME]")
+        raise StudyError(f"{path}: unknown section [{sorted(unknown)[0]}] in a suite; allowed: [suite], [numerics], "
+                         f"[part.NAME]")
+    shared = doc.get("numerics", {})
     head = doc["suite"]
     for k in head:
         if k not in SUITE_KEYS:
@@ -368,6 +373,8 @@ def parse_studies(text: str, path, fidelity: str | None = None, parts: list | No
         if not isinstance(body, dict):
             raise StudyError(f"{path}: part.{part} = {body!r}: expected a table of study sections")
         body = {k: dict(v) if isinstance(v, dict) else v for k, v in body.items()}
+        if shared:
+            body["numerics"] = {**shared, **body.get("numerics", {})}
         top = body.setdefault("study", {})
         if "name" in top:
             raise StudyError(f"{path}: [part.{part}.study] name: a part is named by its table ({name}-{part})")
