@@ -2,7 +2,8 @@
 scaling with particle count and peak memory.
 
     python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2] [--repeat 1]
-                               [--h-over-l0 2.0] [--kernel cubic] [--dummy-layers 3] [--viscosity 1e-6]
+                               [--h-over-l0 2.0] [--kernel cubic] [--dummy-layers 3] [--viscosity 0]
+                               [--ppe-tolerance 1e-4] [--density-relaxation 0.1]
     python benchmarks/speed.py --ladder [--steps 10]
 
 The first form times a whole ``solver.simulate`` run of about ``steps`` steps (probes and
@@ -14,9 +15,12 @@ is one call from Python, so cProfile times it) and the peak resident memory. Wit
 ``--repeat N`` each thread count runs N times, the counts in turn, and the fastest run
 is kept (its split printed, all N listed): on a VM whose cores are shared with others a
 single run scatters by +-10-25%, the fastest of a few is the least disturbed.
-``--h-over-l0``, ``--kernel``, ``--dummy-layers`` and ``--viscosity`` set those numerics
-(the knobs that set the pairs per particle and what each costs, the particles behind each
-wall, and whether the predictor reads the pairs: at nu0 = 0 it does not).
+``--h-over-l0``, ``--kernel``, ``--dummy-layers``, ``--viscosity``, ``--ppe-tolerance`` and
+``--density-relaxation`` set those numerics (the knobs that set the pairs per particle and
+what each costs, the particles behind each wall, whether the predictor reads the pairs: at
+nu0 = 0 it does not, and the PCG's work); each defaults to ``solver.Numerics``'s, so
+``--viscosity 1e-6 --ppe-tolerance 1e-5 --density-relaxation 0.3`` times the scheme before
+ef9188e in the same run.
 
 ``--ladder`` runs the wall scene over l0 = d/10 ... d/95 (about 5,000 to 330,000
 particles), one thread, each rung in a process of its own so that its peak memory is its
@@ -52,6 +56,7 @@ STAGES = {  # kernel -> stage
     "surface_height": "probes", "face_force": "probes", "waterline_particle": "probes",
 }
 D = 0.2
+DEFAULT = solver.Numerics()
 LADDER = (10, 14, 20, 28, 40, 56, 80, 95)  # particles per depth
 
 
@@ -140,7 +145,12 @@ def main():
     ap.add_argument("--kernel", default="cubic", choices=list(KERNELS),
                     help="smoothing kernel (default: the paper's cubic spline)")
     ap.add_argument("--dummy-layers", type=int, default=3, help="dummy layers behind each wall (default 3)")
-    ap.add_argument("--viscosity", type=float, default=1e-6, help="laminar viscosity nu0, m2/s (default 1e-6)")
+    ap.add_argument("--viscosity", type=float, default=DEFAULT.viscosity,
+                    help=f"laminar viscosity nu0, m2/s (default {DEFAULT.viscosity:g})")
+    ap.add_argument("--ppe-tolerance", type=float, default=DEFAULT.ppe_tolerance,
+                    help=f"the PCG's relative residual (default {DEFAULT.ppe_tolerance:g})")
+    ap.add_argument("--density-relaxation", type=float, default=DEFAULT.density_relaxation,
+                    help=f"the PPE source's density term (default {DEFAULT.density_relaxation:g})")
     ap.add_argument("--rung", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.rung:
@@ -150,7 +160,11 @@ def main():
     args.steps = args.steps or 60
     threads = [int(t) for t in args.threads.split(",")]
     numerics = solver.Numerics(h_over_l0=args.h_over_l0, kernel=args.kernel, dummy_layers=args.dummy_layers,
-                               viscosity=args.viscosity)
+                               viscosity=args.viscosity, ppe_tolerance=args.ppe_tolerance,
+                               density_relaxation=args.density_relaxation)
+    print(f"numerics: h/l0 {numerics.h_over_l0:g}, {numerics.kernel}, {numerics.dummy_layers} dummy layers, "
+          f"nu0 {numerics.viscosity:g}, PCG tolerance {numerics.ppe_tolerance:g}, "
+          f"density_relaxation {numerics.density_relaxation:g}")
     for name, scene in scenes(fidelity=args.fidelity, numerics=numerics).items():
         runs = {t: [] for t in threads}
         for _ in range(args.repeat):  # thread counts in turn, so that a slow spell of the VM hits each alike

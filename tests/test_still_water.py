@@ -24,10 +24,16 @@ def still():
 
 
 def test_still_water_stays_still(still):
-    _, r = still
-    speed = np.hypot(r.snapshots[-1]["u"], r.snapshots[-1]["v"]) / np.sqrt(G * D)
-    assert np.sqrt(np.mean(speed**2)) < 0.005           # rms speed at 20 tau: 0.18% of sqrt(g d) measured
-    assert speed.max() < 0.01                             # 0.56% measured, in the free-surface layer
+    """The fastest particles are where the free surface meets a side wall: each corner's
+    top particles slosh at up to 2.0% of sqrt(g d) at some instant of 10-20 tau (2.15% with
+    the defaults before ef9188e, whose 0.6% at 20 tau alone was one lucky instant); away
+    from the side walls the water keeps within 0.61% over 10-20 tau (0.60% before)."""
+    scene, r = still
+    speed = [np.hypot(s["u"], s["v"]) / np.sqrt(G * D) for s in r.snapshots]
+    inner = [(s["x"] > 2 * scene.spacing) & (s["x"] < scene.flume_length - 2 * scene.spacing) for s in r.snapshots]
+    assert np.sqrt(np.mean(speed[-1]**2)) < 0.005         # rms speed at 20 tau: 0.07% of sqrt(g d) measured
+    assert max(v[k].max() for v, k in zip(speed, inner)) < 0.01   # 16-20 tau: 0.61% measured
+    assert max(v.max() for v in speed) < 0.03             # the corners, 16-20 tau: 1.01% (2.15% before)
     assert np.nanmax(np.abs(r.eta[0])) < 0.02 * D
 
 

@@ -108,6 +108,7 @@ class Case:
     case_id: str
     grid_point: dict        # the grid coordinates of this case
     snapshot_interval: float = 0.0  # tau between stored particle snapshots; 0 = none (not part of the id)
+    scheme: dict = field(default_factory=dict)  # the suite's [numerics]: the scheme its knobs depart from
 
     def scene(self) -> solver.Scene:
         return build_scene(self.kind, self.values)
@@ -381,7 +382,7 @@ def parse_studies(text: str, path, fidelity: str | None = None, parts: list | No
         top["name"] = f"{name}-{part}"
         if "fidelity" in head:
             top.setdefault("fidelity", head["fidelity"])
-        study = parse_doc(body, text, path, fidelity, where=f" [part.{part}]")
+        study = parse_doc(body, text, path, fidelity, where=f" [part.{part}]", scheme=shared)
         study.part = part
         studies.append(study)
     return studies
@@ -399,9 +400,11 @@ def parse_study(text: str, path, fidelity: str | None = None) -> Study:
     return parse_doc(_toml(text, path), text, path, fidelity)
 
 
-def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: str = "") -> Study:
+def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: str = "",
+              scheme: dict | None = None) -> Study:
     """Validate and expand a study's parsed TOML ``doc`` (``text`` is kept with it; errors
-    name ``path`` and the suite part ``where``)."""
+    name ``path`` and the suite part ``where``; ``scheme``: its suite's [numerics], already
+    in ``doc``'s, kept on each case as the scheme its knobs are read against)."""
     study_path, path = Path(str(path)), f"{path}{where}"
     unknown = set(doc) - set(SECTIONS)
     if unknown:
@@ -429,6 +432,7 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
         if k not in NUMERIC_KEYS:
             raise StudyError(f"{path}: [numerics] unknown key {k!r}; allowed: {', '.join(sorted(NUMERIC_KEYS))}")
         base[k] = _check_type(path, "numerics", k, v, _numeric_type(k))
+    scheme = {k: _check_type(path, "numerics", k, v, _numeric_type(k)) for k, v in (scheme or {}).items()}
     base["fidelity"] = head.get("fidelity", "draft")
     if fidelity is not None:
         if fidelity not in FIDELITY_DEPTH_FRACTION:
@@ -491,7 +495,7 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
                       "numerics": numerics,
                       **{k: v for k, v in values.items() if k not in NUMERIC_KEYS and k != "fidelity"}}
         study.cases.append(Case(study=study.name, kind=kind, values=values, case_id=case_id(statepoint),
-                                grid_point=point))
+                                grid_point=point, scheme=scheme))
     picked = {k: _selector(path, k, report[k], grid, study.cases) for k in ("snapshots", "animate") if k in report}
     study.report = picked
     wanted = set(picked.values())

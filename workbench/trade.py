@@ -83,11 +83,12 @@ def group_label(key: tuple) -> str:
 
 
 def knobs(case, length=None) -> dict:
-    """The numerics of a case that differ from ``solver.Numerics``' defaults, and its
-    flume's length where it differs from ``length``, its group's usual one
-    (``usual_length``)."""
+    """The numerics of a case that differ from the scheme its study measures
+    (``solver.Numerics``' defaults under its suite's [numerics]), and its flume's length
+    where it differs from ``length``, its group's usual one (``usual_length``)."""
     v = case.case.values
-    out = {k: v[k] for k in NUMERIC_DEFAULTS if k in v and v[k] != NUMERIC_DEFAULTS[k]}
+    scheme = {**NUMERIC_DEFAULTS, **case.case.scheme}
+    out = {k: v[k] for k in scheme if k in v and v[k] != scheme[k]}
     if v.get("length") != length:
         out["length"] = v.get("length")
     return out
