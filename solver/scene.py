@@ -145,7 +145,8 @@ class Numerics:
                   and impact spikes, the paper curtain cases' step-to-step noise 1.0-3.2% of
                   the peak against 0.6-2.1% and raw/tau-20 maxima up to 1.49 against 1.12,
                   the wall's eps 0.5 run-up -10.2% of Su & Mirie against -2.0%; it costs
-                  crest at coarse spacings, Kt of a flume with no curtain 0.93 at d/8), whose
+                  crest at coarse spacings: Kt of a flume with no curtain 0.931 at d/8
+                  against 0.956, though 0.997 against 0.979 at d/12), whose
                   density is the summation density at r(t), Asai's rho^n. Taken at r*
                   (as Eq. 10 does), the predictor's fall g dt^2 onto the bed read as
                   compression: still water settled ~0.6 g dt^2 above its lattice and the fluid's
