@@ -9,6 +9,15 @@ CUBIC = 0
 WENDLAND = 1
 KERNELS = {"cubic": CUBIC, "wendland": WENDLAND}
 
+# The floating-point liberties of the passes over the pairs (numba's ``fastmath`` flags):
+# a division by a loop invariant (h, rho0) becomes a product by its reciprocal ("arcp"),
+# products and sums may fuse ("contract") and the sign of zero is free ("nsz"). Each
+# changes a result by about an ulp; together they cut the density pass by ~18% and the
+# others by 10-20% (the paper curtain, one thread). NaN and infinity keep their meaning
+# ("nnan"/"ninf" not taken), so a blow-up is still seen, and sums keep their order
+# ("reassoc" not taken: it made the passes slower).
+FAST_MATH = {"arcp", "contract", "nsz"}
+
 
 @numba.njit(cache=True, inline="always")
 def kernel_w(r, h, kind):

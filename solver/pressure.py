@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from .kernel import kernel_dwdr
+from .kernel import FAST_MATH, kernel_dwdr
 from .neighbours import row_weight
 
 COARSE_WIDTH = 18  # aggregates a row of A can meet: 3 x 3 cells of side 2h, on two sides of a curtain
@@ -68,7 +68,7 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
             - tangent * (gxa * dx * (1.0 - nx) + gya * dy * (1.0 - ny)))
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
 def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight,
                  h, kernel, unknown, n_unknown, known, neumann, tangent, work):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
