@@ -1,6 +1,7 @@
 """Cell linked list (Monaghan & Lattanzio 1985; paper section 5) into a flat neighbour table.
 
-Cells have side ``radius`` = 2h exactly (no skin). The step builds the table at the
+Cells have side ``radius`` / 2 = h (no skin); a particle's candidates are those of the 5 x 5
+cells about its own. The step builds the table at the
 predicted positions r* (every pass of the step after the predictor reads it; shifting
 and the surface filter read it at r(t+1), where a pair that has just come within 2h is
 missed), and the next step's predictor reuses it; a table at r(t) is built only on the
@@ -22,6 +23,7 @@ import numba
 import numpy as np
 
 MAX_NEIGHBOURS = 160
+CELLS_PER_RADIUS = 2  # cells of side radius/2: 5 x 5 of them, 6.25 radius^2, hold a particle's candidates (3 x 3 of side radius: 9)
 
 
 def neighbour_table(n_rows):
@@ -81,13 +83,15 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     (``row_weight``), and only those rows' weights are written; returns ``(count, ok)``,
     ok False when a row overflowed (particles clumped together: a blow-up)."""
     n = x.size
+    size = radius / CELLS_PER_RADIUS
+    reach = CELLS_PER_RADIUS
     xmin, ymin = x.min(), y.min()
-    ncx = int((x.max() - xmin) / radius) + 1
-    ncy = int((y.max() - ymin) / radius) + 1
+    ncx = int((x.max() - xmin) / size) + 1
+    ncy = int((y.max() - ymin) / size) + 1
     cell = np.empty(n, np.int32)
     start = np.zeros(ncx * ncy + 1, np.int32)
     for i in range(n):
-        c = int((x[i] - xmin) / radius) * ncy + int((y[i] - ymin) / radius)
+        c = int((x[i] - xmin) / size) * ncy + int((y[i] - ymin) / size)
         cell[i] = c
         start[c + 1] += 1
     for c in range(ncx * ncy):
@@ -108,12 +112,12 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     overflow = np.zeros(n_active, np.bool_)
     for a in numba.prange(n_active):
         xa, ya = x[a], y[a]
-        cx = int((xa - xmin) / radius)
-        cy = int((ya - ymin) / radius)
-        low, high = max(cy - 1, 0), min(cy + 2, ncy)
+        cx = int((xa - xmin) / size)
+        cy = int((ya - ymin) / size)
+        low, high = max(cy - reach, 0), min(cy + reach + 1, ncy)
         k = 0
         partial = 0.0
-        for ix in range(max(cx - 1, 0), min(cx + 2, ncx)):
+        for ix in range(max(cx - reach, 0), min(cx + reach + 1, ncx)):
             # cells (ix, low..high-1) are consecutive in the cell index: one range of candidates
             for j in range(start[ix * ncy + low], start[ix * ncy + high]):
                 dx = xa - xo[j]
