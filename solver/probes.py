@@ -32,20 +32,20 @@ def _column_sum(xc, yc, vol, x0, y0, h, kernel):
 def surface_height(x, y, m, n_fluid, x0, h, kernel, rho0, bulk, dy):
     """Height of the free surface above the bed on the line x = x0: the highest y where the
     fluid kernel sum equals bulk/2 (bisection). Returns NaN when no fluid is near."""
-    sel = np.zeros(n_fluid, np.bool_)
-    top = -1e300
-    for i in range(n_fluid):
-        if abs(x[i] - x0) < 2.0 * h:
-            sel[i] = True
-            if y[i] > top:
-                top = y[i]
-    idx = np.flatnonzero(sel)
+    idx = np.flatnonzero(np.abs(x[:n_fluid] - x0) < 2.0 * h)
+    return _column_height(x, y, m, idx, x0, h, kernel, rho0, bulk, dy)
+
+
+@numba.njit(cache=True)
+def _column_height(x, y, m, idx, x0, h, kernel, rho0, bulk, dy):
+    """``surface_height`` on the line x = x0 from the particles ``idx`` (those within 2h of
+    it, in index order)."""
     if idx.size == 0:
         return np.nan
     xc, yc = x[idx], y[idx]
     vol = m[idx] / rho0
     half = 0.5 * bulk
-    hi = top + 2.0 * h
+    hi = yc.max() + 2.0 * h
     lo = hi - dy
     while _column_sum(xc, yc, vol, x0, lo, h, kernel) < half:
         hi = lo
@@ -59,6 +59,20 @@ def surface_height(x, y, m, n_fluid, x0, h, kernel, rho0, bulk, dy):
         else:
             lo = mid
     return 0.5 * (lo + hi)
+
+
+@numba.njit(cache=True)
+def _column_heights(x, y, m, n_fluid, cols, h, kernel, rho0, bulk, dy):
+    """``surface_height`` at each of ``cols``, the particles near each line found in the
+    fluid sorted by x once (the same particles, in the same order, as a scan finds)."""
+    order = np.argsort(x[:n_fluid])
+    xs = x[order]
+    heights = np.empty(cols.size)
+    for c in range(cols.size):
+        near = order[np.searchsorted(xs, cols[c] - 2.5 * h):np.searchsorted(xs, cols[c] + 2.5 * h)]
+        near = near[np.abs(x[near] - cols[c]) < 2.0 * h]  # the scan's own test
+        heights[c] = _column_height(x, y, m, np.sort(near), cols[c], h, kernel, rho0, bulk, dy)
+    return heights
 
 
 @numba.njit(cache=True)
@@ -114,6 +128,6 @@ def fluid_volume(x, y, m, n_fluid, length, h, kernel, rho0, bulk, l0):
     particles crowd or spread."""
     cols = np.arange(0.5 * l0, length, l0)
     inner = cols[(cols >= 2.0 * h) & (cols <= length - 2.0 * h)]
-    heights = np.array([surface_height(x, y, m, n_fluid, xc, h, kernel, rho0, bulk, 0.25 * l0) for xc in inner])
+    heights = _column_heights(x, y, m, n_fluid, inner, h, kernel, rho0, bulk, 0.25 * l0)
     heights = np.interp(cols, inner, heights)  # constant beyond the first and last inner column
     return float(np.mean(heights) * length)
