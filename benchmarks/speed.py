@@ -53,7 +53,7 @@ STAGES = {  # kernel -> stage
     "coarse_aggregates": "PPE solve", "pressure_gradient": "gradient + corrector", "corrector": "gradient + corrector",
     "filter_surface_velocity": "filter + shifting", "shift_particles": "filter + shifting",
     "wall_pressure": "wall pressure", "surface_degree": "PPE assembly",
-    "surface_height": "probes", "face_force": "probes", "waterline_particle": "probes",
+    "surface_height": "probes", "_column_heights": "probes", "face_force": "probes", "waterline_particle": "probes",
 }
 D = 0.2
 DEFAULT = solver.Numerics()
