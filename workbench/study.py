@@ -69,12 +69,20 @@ CURTAIN_NUMERICS = ("tip_crossing",)
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
 SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
-# (particles per depth d/l0, us per particle-step) of whole runs on one thread, the
-# paper's curtain cases (records of benchmarks/results/paper_runs and the trade study,
-# idle 2-core development machine: 3.7-3.8 us at d/10, 6.0-6.1 at d/20; d/40 the
-# benchmark's 20-step figure, 6.07, times the same whole-run excess, 1.18); interpolated
-# log-log in between. A workspace's own done cases at a spacing replace it.
-STEP_COST_US = ((10.0, 3.7), (20.0, 6.05), (40.0, 7.2))
+# (particles per depth d/l0, us per particle-step) of whole runs on one thread each, two
+# at a time on the 2-core development machine, the paper's curtain cases with today's
+# solver (65c9afd): the medians of benchmarks/results/paper_runs at d/20 (3.32-4.29, 3.38)
+# and of a fresh clone's quick start at d/12 (2.58-2.82 leaving out the two cases that
+# compiled numba, 2.74), taken to d/10 along that slope; d/40 at LADDER_STEP_COST_US' ratio
+# to d/20 (1.19); interpolated log-log in between. A workspace's own done cases at a
+# spacing replace it.
+STEP_COST_US = ((10.0, 2.55), (20.0, 3.4), (40.0, 4.05))
+# the same of the solver and scheme the trade study's ladders ran (the defaults before
+# ef9188e, pinned in studies/resolution_tradeoff.toml; records of the paper runs and the
+# trade study, idle machine: 3.7-3.8 us at d/10, 6.0-6.1 at d/20; d/40 the benchmark's
+# 20-step figure, 6.07, times the same whole-run excess, 1.18): the nominal cost its
+# trade figure is drawn against (``trade.nominal_core_seconds``)
+LADDER_STEP_COST_US = ((10.0, 3.7), (20.0, 6.05), (40.0, 7.2))
 STEP_COST_H_OVER_L0 = 2.0  # the smoothing length STEP_COST_US was measured at (the paper's)
 # a particle-step's cost at smoothing length h/l0 over its cost at STEP_COST_H_OVER_L0 (the
 # pairs per particle go as (h/l0)^2): 0.06 + 0.94 (h / 2 l0)^2 fits benchmarks/speed.py at
@@ -503,15 +511,16 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
     return study
 
 
-def step_cost_us(layers: float, measured: list | tuple = (), h_over_l0: float = STEP_COST_H_OVER_L0) -> float:
+def step_cost_us(layers: float, measured: list | tuple = (), h_over_l0: float = STEP_COST_H_OVER_L0,
+                 table=STEP_COST_US) -> float:
     """us per particle-step at ``layers`` = d/l0 particles per depth and smoothing length
     ``h_over_l0``: the median of ``measured`` (done cases at this spacing and smoothing
-    length, as they ran) when there are any, else ``STEP_COST_US`` interpolated log-log
-    (and extrapolated along its end segments) times the smoothing length's share
+    length, as they ran) when there are any, else ``table`` (``STEP_COST_US``) interpolated
+    log-log (and extrapolated along its end segments) times the smoothing length's share
     (``SMOOTHING_FIXED_SHARE``)."""
     if len(measured):
         return float(np.median(measured))
-    n, us = np.log(np.array(STEP_COST_US)).T
+    n, us = np.log(np.array(table)).T
     x = np.log(layers)
     k = int(np.clip(np.searchsorted(n, x) - 1, 0, len(n) - 2))
     pairs = SMOOTHING_FIXED_SHARE + (1.0 - SMOOTHING_FIXED_SHARE) * (h_over_l0 / STEP_COST_H_OVER_L0) ** 2

@@ -24,7 +24,7 @@ import solver
 
 from .convergence import Convergence, richardson
 from .references import exact_froude, runup_su_mirie
-from .study import OVERHEAD, step_cost_us
+from .study import LADDER_STEP_COST_US, OVERHEAD, step_cost_us
 from .tables import scaled
 
 NUMERIC_DEFAULTS = {f.name: f.default for f in fields(solver.Numerics)}
@@ -109,12 +109,12 @@ def core_seconds(case) -> float:
 
 def nominal_core_seconds(case) -> float:
     """The case's work at the idle machine's cost per particle-step: particles x steps x
-    ``study.step_cost_us`` at its spacing and smoothing length x ``study.OVERHEAD``; what
-    the trade is drawn against, so that a run slowed by others on the machine does not
-    move its point."""
+    ``study.step_cost_us`` at its spacing and smoothing length, of the solver the ladders
+    ran (``study.LADDER_STEP_COST_US``), x ``study.OVERHEAD``; what the trade is drawn
+    against, so that a run slowed by others on the machine does not move its point."""
     rec = case.record
     smoothing = case.case.values.get("h_over_l0", NUMERIC_DEFAULTS["h_over_l0"])
-    us = step_cost_us(case.depth / rec["l0"], h_over_l0=smoothing)
+    us = step_cost_us(case.depth / rec["l0"], h_over_l0=smoothing, table=LADDER_STEP_COST_US)
     return rec["n_particles"] * rec["n_steps"] * us * 1e-6 * OVERHEAD
 
 
