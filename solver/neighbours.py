@@ -23,7 +23,9 @@ import numba
 import numpy as np
 
 MAX_NEIGHBOURS = 160
-CELLS_PER_RADIUS = 2  # cells of side radius/2: 5 x 5 of them, 6.25 radius^2, hold a particle's candidates (3 x 3 of side radius: 9)
+# cells of side radius/2: the 5 x 5 about a particle's own, 6.25 radius^2, hold its candidates
+# (3 x 3 cells of side radius: 9 radius^2)
+CELLS_PER_RADIUS = 2
 
 
 def neighbour_table(n_rows):
