@@ -152,3 +152,25 @@ def test_running_mean_removes_step_noise_and_keeps_the_signal():
     inner = (t > 0.1) & (t < t[-1] - 0.1)
     assert np.max(np.abs(smooth - signal)[inner]) < 0.05
     assert np.max(np.abs(noisy - signal)[inner]) > 0.25
+
+
+def test_wall_celerity_is_timed_from_the_start_not_where_the_crest_meets_its_reflection():
+    """A broad crest (eps = 0.05) reflecting off a wall at x = L: at the gauge 3 d before
+    the wall the highest level is the incident crest's and its reflection's sum, whose
+    timing between the 6 d and the 3 d gauges is far off; timed from the crest's start to
+    the 6 d gauge it is 1.1% slow (the reflection's front still leans on that gauge's
+    crest at this eps)."""
+    h, x0, wall = 0.05 * D, 1.0, 6.0
+    c = long_wave_speed(D, h)
+    t = np.linspace(0.0, 2.0 * (wall - x0) / c, 8001)
+    gx = np.array([wall - 6 * D] + [wall - k * 0.25 * D for k in range(12, 0, -1)])
+    image = 2.0 * wall - x0  # the reflection: the crest's mirror image about the wall, travelling back
+    eta = np.array([pulse(t, x, x0, h, c) + pulse(t, x, image, h, -c) for x in gx])
+    runup = 2.0 * pulse(t, wall, x0, h, c)
+    force = 100.0 * runup / h
+    m = case_metrics("wall", t, gx, eta, force, runup, D, wall, crest_x=x0)
+    assert m["celerity"] == pytest.approx(c, rel=0.015)
+    window = (t[0], m["t_runup_max"])
+    assert abs(celerity(t, eta[0], eta[1], gx[0], gx[1], window, window) / c - 1.0) > 0.1
+    with pytest.raises(ValueError, match="crest_x"):
+        case_metrics("wall", t, gx, eta, force, runup, D, wall)

@@ -18,8 +18,10 @@ GRAVITY = 9.81
 # The metrics' definitions, raised whenever one changes, so that a case computed before says
 # so (``tables.case_table``) and ``workbench reanalyse`` can recompute it from its series:
 # 1: the reflected and transmitted crests searched to the end of the record;
-# 2: searched in bounded windows (``coefficients``).
-VERSION = 2
+# 2: searched in bounded windows (``coefficients``);
+# 3: the wall's incident celerity from the crest's start to the gauge 6 d before the wall
+#    (``celerity_from_start``), not between that gauge and the one 3 d before the wall.
+VERSION = 3
 
 
 class RecordTooShort(ValueError):
@@ -72,6 +74,19 @@ def celerity(time, eta_a, eta_b, x_a: float, x_b: float, window_a=None, window_b
     if tb <= ta:
         raise RecordTooShort(f"the crest reaches x = {x_b} m before x = {x_a} m: gauges or windows are wrong")
     return float((x_b - x_a) / (tb - ta))
+
+
+def celerity_from_start(time, eta, x_start: float, x_gauge: float, window=None) -> float:
+    """Celerity (m/s) of a crest that stands at ``x_start`` at ``time[0]`` (the initial
+    wave's crest) from its arrival time at the gauge ``x_gauge``. A wall's line of gauges
+    3 d to d/4 before it cannot time the incident crest of a long wave: a crest wider than
+    ~3 d above half its height (eps <= 0.2) meets its own reflection there, and the time
+    of the highest level is the superposition's (-55% and -19% of the exact celerity at
+    eps 0.05 and 0.1 at paper fidelity, timed between 6 d and 3 d)."""
+    t, _ = crest(time, eta, window)
+    if not t > time[0]:
+        raise RecordTooShort(f"no crest arrives at x = {x_gauge} m after the start")
+    return float((x_gauge - x_start) / (t - time[0]))
 
 
 def passage_split(x_gauge: float, x_structure: float, t_incident: float, speed: float) -> float:
@@ -232,9 +247,11 @@ def budget(energy, volume, still_energy: float) -> dict:
             "volume_change": float(volume[-1] / volume[0] - 1.0)}
 
 
-def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, structure_x: float | None) -> dict:
+def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, structure_x: float | None,
+                 crest_x: float | None = None) -> dict:
     """The scalar metrics of one case, by scene kind, from its records (see
-    ``study.default_gauges`` for the gauge layouts they expect)."""
+    ``study.default_gauges`` for the gauge layouts they expect); ``crest_x``: where the
+    initial crest stands (the wall's celerity is timed from it)."""
     time = np.asarray(time, float)
     gx = np.asarray(gauge_x, float)
     eta = np.asarray(eta, float)
@@ -256,8 +273,9 @@ def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, stru
     out["force_peaks"] = len(peaks)
     if kind == "wall":
         out.update(asdict(wall_metrics(time, runup, eta[1:])))
-        window = (time[0], out["t_runup_max"])
-        out["celerity"] = celerity(time, eta[0], eta[1], gx[0], gx[1], window, window)
+        if crest_x is None:
+            raise ValueError("a wall case's celerity needs crest_x, where the initial crest stands")
+        out["celerity"] = celerity_from_start(time, eta[0], crest_x, gx[0], (time[0], out["t_runup_max"]))
         return out
     # curtain: gauges are [incident pair..., seaward, lee, lee pair...]
     t_r, r0 = crest(time, runup)

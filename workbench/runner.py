@@ -111,7 +111,7 @@ def structure_metrics(case: Case, scene: solver.Scene, series) -> tuple[dict, st
     x_structure = scene.curtain_x if isinstance(scene.structure, Curtain) else sx
     try:
         return case_metrics(case.kind, series.time, series.gauge_x, series.eta, series.force, series.runup,
-                            scene.depth, x_structure), None
+                            scene.depth, x_structure, scene.crest_x), None
     except RecordTooShort as exc:
         return {}, str(exc)
 
