@@ -22,6 +22,8 @@ hand-over is linear over ``crossing`` (``Numerics.tip_crossing``).
 import numba
 import numpy as np
 
+from .threads import threaded
+
 MAX_NEIGHBOURS = 160
 # cells of side radius/2: the 5 x 5 about a particle's own, 6.25 radius^2, hold its candidates
 # (3 x 3 cells of side radius: 9 radius^2)
@@ -76,7 +78,7 @@ def row_weight(weight, a, k, weighted):
     return weight[a, k] if weighted else 1.0
 
 
-@numba.njit(cache=True, parallel=True)
+@threaded(parallel=True)
 def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossing, radius, table, weight):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
     wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``; the

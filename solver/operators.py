@@ -14,9 +14,10 @@ import numpy as np
 from .kernel import FAST_MATH, kernel_dwdr, kernel_w
 from .neighbours import row_weight
 from .pressure import mirror_jump, wall_axes
+from .threads import threaded
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0, gravity, dt, us, vs, xs, ys):
     """Prediction step, Eqs (3)-(5): u* = u + (g + nu0 lap u) dt, r* = r + u* dt.
 
@@ -43,7 +44,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0,
         ys[a] = y[a] + vs[a] * dt
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, kernel, wet, mirrored, rho0, rho, div,
                            now, x0, y0, rho_now):
     """One pass for the summation density, Eq. (12) (self term included), and the
@@ -101,7 +102,7 @@ def _sees_water(a, table, count, mirrored):
     return False
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def surface_degree(x, y, rho, n_fluid, table, count, mirrored, loose, anchor, ramp, anchor_ramp, l0, degree):
     """How much each fluid particle is a free-surface (Dirichlet) particle, paper section
     4.2, from 0 (a PPE unknown) to 1. A particle lighter than ``anchor`` is on the surface
@@ -153,7 +154,7 @@ def surface_degree(x, y, rho, n_fluid, table, count, mirrored, loose, anchor, ra
         degree[a] = beside if ramp == 0.0 else beside * min(1.0, (loose + ramp - rho[a]) / ramp)
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def wall_wetness(y, n_fluid, n_active, table, count, l0, mirror, wet):
     """Wetness of each wall particle from the highest fluid particle beside it: 1 up to
     the free surface (half a spacing above that particle), falling to 0 one spacing
@@ -179,7 +180,7 @@ def renormalise(mxx, mxy, myx, myy, sx, sy):
     return sx, sy, False
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel, corrected, rho0, mirrored, normal,
                       side, curtain, us, vs, neumann, tangent, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
@@ -231,7 +232,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
         gy[a] = sy
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
     """Correction and position update, Eqs (6)-(8): u(t+1) = u* - dt (grad P / rho)_a with
     the gradient taken at the predicted positions r* = (xs, ys); then
@@ -251,7 +252,7 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
         v[a] = vn
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, weight, h, kernel, rho0, out):
     """Pressure of wall particles from their fluid neighbours: the Shepard average of
     P_f + grad P_f . (r_w - r_f) with the fluid's pressure gradient (rho0 gx, rho0 gy) of
@@ -279,7 +280,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, 
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, coefficient, rho0):
     """Particle shifting (Lind et al. 2012): r_a -= D grad C_a with C the kernel sum
     sum_b (m_b/rho0) W_ab and D = coefficient * h^2, which moves particles from crowded to
@@ -315,7 +316,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, 
         y[a] += dy_out[a]
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, surface, strength, rho0):
     """Free-surface velocity filter: u_a += strength (u~_a - u_a) on the free-surface
     particles, with u~_a the value at r_a of the linear field that fits the fluid

@@ -34,6 +34,7 @@ import numpy as np
 
 from .kernel import FAST_MATH, kernel_dwdr
 from .neighbours import row_weight
+from .threads import threaded
 
 COARSE_WIDTH = 18  # aggregates a row of A can meet: 3 x 3 cells of side 2h, on two sides of a curtain
 
@@ -68,7 +69,7 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
             - tangent * (gxa * dx * (1.0 - nx) + gya * dy * (1.0 - ny)))
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True, fastmath=FAST_MATH)
 def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight,
                  h, kernel, unknown, n_unknown, known, neumann, tangent, work):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
@@ -168,7 +169,7 @@ def surface_penalty(indptr, data, bc, rows, degree, target):
     bc[rows] += pull * target
 
 
-@numba.njit(cache=True, parallel=True)
+@threaded(parallel=True)
 def _matvec(indptr, indices, data, xv, out):
     for i in numba.prange(indptr.size - 1):
         s = 0.0
@@ -201,7 +202,7 @@ def coarse_aggregates(x, y, curtain_x, size):
     return agg, n_coarse + 1
 
 
-@numba.njit(cache=True, parallel=True)
+@threaded(parallel=True)
 def _coarse_columns(indptr, indices, data, agg):
     """C = A P by rows (P: 1 where unknown i is in aggregate I): row i's entries summed by
     the aggregate of their column, ``count[i]`` of them in ``cols[i]``, ``vals[i]``. A row's
@@ -294,7 +295,7 @@ def _dot(a, b):
     return s
 
 
-@numba.njit(cache=True)
+@threaded()
 def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
     """Solve A x = b in place (x holds the warm start), preconditioned by Jacobi deflated on
     the aggregates ``agg`` (``coarse_aggregates``; ``_precondition``). Returns

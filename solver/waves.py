@@ -19,6 +19,8 @@ import numba
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from .threads import threaded
+
 MAX_EPSILON = 0.78  # total energy peaks here; steeper solitary waves are unstable (Tanaka 1986)
 
 
@@ -83,7 +85,7 @@ def _conformal_map(zeta, shift, scale, mean, kk, gk):
     return z, dz
 
 
-@numba.njit(cache=True, parallel=True)
+@threaded(parallel=True)
 def _invert_map(xs, ys, etas, shift, scale, mean, kk, gk, froude):
     """Lab-frame velocities (U, V) at physical points: Newton on z(zeta) = x + i y.
 
