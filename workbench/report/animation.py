@@ -1,18 +1,52 @@
 """An animation of one case's particle field (the study's ``[report] animate`` case): a
-GIF through matplotlib's Pillow writer, kept under 10 MB."""
+GIF written by Pillow (matplotlib's own dependency), kept under 10 MB.
+
+The axes, the curtain and the labels are drawn once; each frame restores that background
+and draws only the particles and the title onto it (matplotlib's blitting). Drawing each
+frame whole, as matplotlib's ``FuncAnimation.save`` does (twice a frame), took 15 of the
+quick start's 22 s of report for 65 frames."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from matplotlib.animation import FuncAnimation, PillowWriter
+import numpy as np
+from PIL import Image
 
-from .curtain import draw_particles
+from .curtain import draw_particles, particle_field
 from .stored import StoredCase
 from .style import STYLE
 
 MAX_BYTES = 10 * 2**20
 FPS = 8
+DPI = 110
+
+
+def frames(c: StoredCase, snaps) -> list:
+    """One image per snapshot (PIL, RGB)."""
+    times = snaps.t.values
+    images = []
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(8.0, 2.4), dpi=DPI)
+        art = draw_particles(ax, c, 0, snaps)
+        ax.set(xlabel="(x − x_curtain) / d", ylabel="y / d")
+        title = ax.set_title(" ", loc="left")
+        art.set_animated(True)
+        title.set_animated(True)
+        fig.canvas.draw()
+        background = fig.canvas.copy_from_bbox(fig.bbox)
+        for k in range(times.size):
+            x, y, p = particle_field(c, k, snaps)
+            art.set_offsets(np.column_stack([x, y]))
+            art.set_array(p)
+            title.set_text(f"{c.label()}: t/τ = {times[k] / c.tau:5.1f}   (colour: p/(ρ g d) 0-1.5; "
+                           f"vertical exaggeration 4×)")
+            fig.canvas.restore_region(background)
+            ax.draw_artist(art)
+            ax.draw_artist(title)
+            images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert("RGB"))
+        plt.close(fig)
+    return images
 
 
 def animate_case(c: StoredCase, path: Path) -> Path | None:
@@ -21,24 +55,12 @@ def animate_case(c: StoredCase, path: Path) -> Path | None:
     snaps = c.snapshots()
     if snaps is None or not c.complete:
         return None
-    times = snaps.t.values
+    images = frames(c, snaps)
+    path.parent.mkdir(parents=True, exist_ok=True)
     step = 1
     while True:
-        with plt.rc_context(STYLE):
-            fig, ax = plt.subplots(figsize=(8.0, 2.4))
-            frames = list(range(0, times.size, step))
-
-            def draw(k):
-                ax.clear()
-                draw_particles(ax, c, k, snaps)
-                ax.set(xlabel="(x − x_curtain) / d", ylabel="y / d")
-                ax.set_title(f"{c.label()}: t/τ = {times[k] / c.tau:5.1f}   (colour: p/(ρ g d) 0-1.5; "
-                             f"vertical exaggeration 4×)", loc="left")
-                return ()
-
-            path.parent.mkdir(parents=True, exist_ok=True)
-            FuncAnimation(fig, draw, frames=frames, blit=False).save(path, writer=PillowWriter(fps=FPS), dpi=110)
-            plt.close(fig)
+        shown = images[::step]
+        shown[0].save(path, save_all=True, append_images=shown[1:], duration=round(1000 / FPS), loop=0)
         if path.stat().st_size <= MAX_BYTES or step >= 8:
             return path
         step *= 2

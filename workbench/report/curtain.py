@@ -31,16 +31,22 @@ def _immersions(cases):
     return sorted({c.case.values["immersion"] for c in cases})
 
 
+def particle_field(c: StoredCase, frame, snaps):
+    """(x - x_curtain)/d, y/d and p/(rho g d) of one snapshot's fluid particles within the
+    plots' window about the curtain."""
+    d = c.depth
+    x = (snaps.x.values[frame] - c.settings["curtain_x"]) / d
+    near = np.abs(x) < WINDOW + 1.0
+    return x[near], snaps.y.values[frame][near] / d, snaps.p.values[frame][near] / (c.rho_g_d2 / d)
+
+
 def draw_particles(ax, c: StoredCase, frame, snaps):
     """Fluid particles of one snapshot coloured by p/(rho g d), the curtain as modelled
     (its wall-particle band, from the effective tip to above any run-up)."""
     s = c.settings
-    d, xc, l0 = c.depth, s["curtain_x"], s["l0"]
-    x = (snaps.x.values[frame] - xc) / d
-    y = snaps.y.values[frame] / d
-    near = np.abs(x) < WINDOW + 1.0
-    art = ax.scatter(x[near], y[near], c=snaps.p.values[frame][near] / (c.rho_g_d2 / d), s=0.6, lw=0, cmap="viridis",
-                     vmin=0.0, vmax=PRESSURE_MAX, rasterized=True)
+    d, l0 = c.depth, s["l0"]
+    x, y, p = particle_field(c, frame, snaps)
+    art = ax.scatter(x, y, c=p, s=0.6, lw=0, cmap="viridis", vmin=0.0, vmax=PRESSURE_MAX, rasterized=True)
     tip = 1.0 - s["immersion_effective"]
     ax.add_patch(Rectangle((-l0 / d, tip), 2 * l0 / d, 3.0, color="0.25", zorder=3))
     ax.axhline(1.0, color="0.5", lw=0.5, ls=":", zorder=0)
