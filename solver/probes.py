@@ -6,7 +6,8 @@ sits on the interface), which resolves the surface to a fraction of l0. On a wal
 the run-up sheet is often thinner than the kernel, whose sum then never reaches that
 level: the waterline is read from the particle touching the face highest up instead,
 plus its depth below a flat surface of its density (half a spacing on a lattice, less
-for a particle lifted off its neighbours or in a thin sheet).
+for a particle lifted off its neighbours or in a thin sheet). A particle belongs to the
+sheet while it lies within the kernel's support of the one below it.
 """
 import math
 
@@ -76,17 +77,21 @@ def _column_heights(x, y, m, n_fluid, cols, h, kernel, rho0, bulk, dy):
 
 
 @numba.njit(cache=True)
-def waterline_particle(x, y, n_fluid, face, l0):
+def waterline_particle(x, y, n_fluid, face, l0, reach):
     """The particle at the waterline on a wall face at x = face, fluid on the seaward side
     (run-up, paper Fig 2): the highest particle within 1.5 l0 of the face that is joined
-    to the bed through the particles within 3 l0 of it, each less than 2 l0 above the one
-    below (spray thrown off the sheet does not count). -1 when no water touches the face."""
+    to the bed through the particles within 3 l0 of it, each less than ``reach`` (the
+    kernel's support 2h: SPH's own notion of touching) above the one below. A drop
+    thrown off the sheet by more than that does not count; a rising sheet that gravity
+    stretches does, though its particles draw apart: at eps = 0.5 (paper fidelity) the
+    top particle rose another 0.024 d, 1.0 l0 from the face, after it had drawn 2.4 l0
+    away from the one below (the rule of 2 l0 before cut the run-up there)."""
     near = np.flatnonzero((x[:n_fluid] > face - 3.0 * l0) & (x[:n_fluid] < face))
     order = near[np.argsort(y[near])]
     below = 0.0
     top = -1
     for k in order:
-        if y[k] - below > 2.0 * l0:
+        if y[k] - below >= reach:
             break
         below = y[k]
         if x[k] > face - 1.5 * l0:

@@ -94,7 +94,7 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
     records = {k: [] for k in ("time", "eta", "force", "runup", "energy", "ppe")}
 
     def runup():
-        k = waterline_particle(state.x, state.y, nf, scene.structure_x, l0)
+        k = waterline_particle(state.x, state.y, nf, scene.structure_x, l0, 2.0 * h)
         if k < 0:
             return np.nan
         return state.y[k] + min(0.5 * l0, max(0.0, float(state.surface_layer.depth(state.rho[k])))) - d

@@ -26,21 +26,25 @@ def test_gauge_finds_a_flat_surface_to_a_tenth_of_a_spacing():
     assert level == pytest.approx(D, abs=0.1 * L0)
 
 
-def test_waterline_climbs_a_thin_sheet_and_ignores_spray():
-    face = 0.4
+def test_waterline_climbs_a_stretched_sheet_and_ignores_spray():
+    face, reach = 0.4, 4 * L0                               # reach: the kernel's support 2h at h = 2 l0
     x, y = lattice(face, D)
-    sheet_y = D + (np.arange(30) + 0.5) * L0               # one particle wide, up to 1.5 d
-    spray_y = sheet_y[-1] + 3 * L0                          # a drop thrown off its tip
-    x = np.concatenate([x, np.full(31, face - 0.5 * L0)])
+    gaps = np.linspace(1.0, 3.5, 20) * L0                   # one particle wide, drawn apart towards its tip
+    sheet_y = D - 0.5 * L0 + np.cumsum(gaps)
+    spray_y = sheet_y[-1] + reach + 0.5 * L0                # a drop thrown off its tip
+    x = np.concatenate([x, np.full(21, face - 0.5 * L0)])
     y = np.concatenate([y, sheet_y, [spray_y]])
-    top = waterline_particle(x, y, x.size, face, L0)
-    assert y[top] == pytest.approx(2.5 * D - 0.5 * L0)
+    top = waterline_particle(x, y, x.size, face, L0, reach)
+    assert y[top] == pytest.approx(sheet_y[-1])
+    # the same sheet with its top particle off the face (2 l0) is read to the particle below
+    x[-2] = face - 2 * L0
+    assert y[waterline_particle(x, y, x.size, face, L0, reach)] == pytest.approx(sheet_y[-2])
     # still water: the top row beside the face
     xs, ys = lattice(face, D)
-    top = waterline_particle(xs, ys, xs.size, face, L0)
+    top = waterline_particle(xs, ys, xs.size, face, L0, reach)
     assert ys[top] == pytest.approx(D - 0.5 * L0) and xs[top] == pytest.approx(face - 0.5 * L0)
     # no water at the face
-    assert waterline_particle(xs, ys, xs.size, face + 10 * L0, L0) == -1
+    assert waterline_particle(xs, ys, xs.size, face + 10 * L0, L0, reach) == -1
 
 
 def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():
