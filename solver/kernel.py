@@ -9,20 +9,21 @@ CUBIC = 0
 WENDLAND = 1
 KERNELS = {"cubic": CUBIC, "wendland": WENDLAND}
 
-# The floating-point liberties of the passes over the pairs (numba's ``fastmath`` flags):
-# a division by a loop invariant (h, rho0) becomes a product by its reciprocal ("arcp"),
-# products and sums may fuse ("contract") and the sign of zero is free ("nsz"). Each
-# changes a result by about an ulp; together they cut the density pass by ~18% and the
-# others by 10-20% (the paper curtain, one thread). NaN and infinity keep their meaning
-# ("nnan"/"ninf" not taken), so a blow-up is still seen, and sums keep their order
-# ("reassoc" not taken: it made the passes slower).
-FAST_MATH = {"arcp", "contract", "nsz"}
+# The passes over the pairs divide by no loop invariant: q = r * (1/h) here and m_b * (1/rho0)
+# in the operators, the reciprocal computed once a pass where the kernel is inlined. That is
+# what numba's fastmath flag "arcp" did (with "contract" and "nsz", 16-19% off a paper step),
+# but as written, so the arithmetic is IEEE's and every compilation of a pass gives the same
+# bits: with "arcp" the one-thread and parallel forms of the PPE assembly and the gradient
+# (``threads``) differed in their last bits from the first step of a curtain at d_immer/d =
+# 0.75. Timed on a captured paper-curtain step, one thread, as written without flags against
+# the flags on r/h and m_b/rho0: the density pass 0.63-0.69 against 0.66 us per particle,
+# the gradient 0.46-0.49 against 0.49-0.70, the assembly 0.47-0.49 against 0.51-0.81.
 
 
 @numba.njit(cache=True, inline="always")
 def kernel_w(r, h, kind):
     """W(r, h): Eq. (13), or Wendland C2 7/(4 pi h^2) (1 - q/2)^4 (1 + 2q), q = r/h."""
-    q = r / h
+    q = r * (1.0 / h)  # the reciprocal is loop-invariant where the kernel is inlined: one division a pass
     if kind == WENDLAND:
         if q < 2.0:
             t = 1.0 - 0.5 * q
@@ -40,7 +41,7 @@ def kernel_w(r, h, kind):
 @numba.njit(cache=True, inline="always")
 def kernel_dwdr(r, h, kind):
     """dW/dr of ``kernel_w``; grad_a W_ab = dW/dr * r_ab / |r_ab|."""
-    q = r / h
+    q = r * (1.0 / h)  # the reciprocal is loop-invariant where the kernel is inlined: one division a pass
     if kind == WENDLAND:
         if q < 2.0:
             t = 1.0 - 0.5 * q

@@ -11,13 +11,13 @@ import math
 import numba
 import numpy as np
 
-from .kernel import FAST_MATH, kernel_dwdr, kernel_w
+from .kernel import kernel_dwdr, kernel_w
 from .neighbours import row_weight
 from .pressure import mirror_jump, wall_axes
 from .threads import threaded
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0, gravity, dt, us, vs, xs, ys):
     """Prediction step, Eqs (3)-(5): u* = u + (g + nu0 lap u) dt, r* = r + u* dt.
 
@@ -35,7 +35,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0,
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = 2.0 * nu * row_weight(weight, a, k, weighted) * m[b] / rho0 * kernel_dwdr(r, h, kernel) / r
+                f = 2.0 * nu * row_weight(weight, a, k, weighted) * m[b] * (1.0 / rho0) * kernel_dwdr(r, h, kernel) / r
                 ax += f * (u[a] - u[b])
                 ay += f * (v[a] - v[b])
         us[a] = u[a] + ax * dt
@@ -44,7 +44,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0,
         ys[a] = y[a] + vs[a] * dt
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, kernel, wet, mirrored, rho0, rho, div,
                            now, x0, y0, rho_now):
     """One pass for the summation density, Eq. (12) (self term included), and the
@@ -77,7 +77,7 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, ker
                 dy0 = y0[a] - y0[b]
                 s0 += wet[b] * mb * kernel_w(math.sqrt(dx0 * dx0 + dy0 * dy0), h, kernel)
             if not mirrored[b] and r > 1e-12:
-                f = mb / rho0 * kernel_dwdr(r, h, kernel) / r
+                f = mb * (1.0 / rho0) * kernel_dwdr(r, h, kernel) / r
                 dv += f * ((u[b] - u[a]) * dx + (v[b] - v[a]) * dy)
         rho[a] = s
         div[a] = dv
@@ -102,7 +102,7 @@ def _sees_water(a, table, count, mirrored):
     return False
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def surface_degree(x, y, rho, n_fluid, table, count, mirrored, loose, anchor, ramp, anchor_ramp, l0, degree):
     """How much each fluid particle is a free-surface (Dirichlet) particle, paper section
     4.2, from 0 (a PPE unknown) to 1. A particle lighter than ``anchor`` is on the surface
@@ -154,7 +154,7 @@ def surface_degree(x, y, rho, n_fluid, table, count, mirrored, loose, anchor, ra
         degree[a] = beside if ramp == 0.0 else beside * min(1.0, (loose + ramp - rho[a]) / ramp)
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def wall_wetness(y, n_fluid, n_active, table, count, l0, mirror, wet):
     """Wetness of each wall particle from the highest fluid particle beside it: 1 up to
     the free surface (half a spacing above that particle), falling to 0 one spacing
@@ -180,7 +180,7 @@ def renormalise(mxx, mxy, myx, myy, sx, sy):
     return sx, sy, False
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel, corrected, rho0, mirrored, normal,
                       side, curtain, us, vs, neumann, tangent, wet, gx, gy):
     """(grad P / rho)_a for the fluid particles: the paper's symmetric form (14), or with
@@ -214,7 +214,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
                     pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx, dy, nx, ny, neumann, tangent)
                 mb = row_weight(weight, a, k, weighted) * m[b]
                 if corrected:
-                    vb = wet[b] * mb / rho0
+                    vb = wet[b] * mb * (1.0 / rho0)
                     f = vb * (pb - p[a]) * dw
                     mxx -= vb * dx * dx * dw
                     mxy -= vb * dx * dy * dw
@@ -232,7 +232,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
         gy[a] = sy
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
     """Correction and position update, Eqs (6)-(8): u(t+1) = u* - dt (grad P / rho)_a with
     the gradient taken at the predicted positions r* = (xs, ys); then
@@ -252,7 +252,7 @@ def corrector(xs, ys, x, y, u, v, us, vs, gx, gy, n_fluid, dt, centred):
         v[a] = vn
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, weight, h, kernel, rho0, out):
     """Pressure of wall particles from their fluid neighbours: the Shepard average of
     P_f + grad P_f . (r_w - r_f) with the fluid's pressure gradient (rho0 gx, rho0 gy) of
@@ -280,7 +280,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, 
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, coefficient, rho0):
     """Particle shifting (Lind et al. 2012): r_a -= D grad C_a with C the kernel sum
     sum_b (m_b/rho0) W_ab and D = coefficient * h^2, which moves particles from crowded to
@@ -305,7 +305,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, 
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = row_weight(weight, a, k, weighted) * m[b] / rho0 * kernel_dwdr(r, h, kernel) / r
+                f = row_weight(weight, a, k, weighted) * m[b] * (1.0 / rho0) * kernel_dwdr(r, h, kernel) / r
                 gx += f * dx
                 gy += f * dy
         if not near_surface:
@@ -316,7 +316,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, 
         y[a] += dy_out[a]
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, surface, strength, rho0):
     """Free-surface velocity filter: u_a += strength (u~_a - u_a) on the free-surface
     particles, with u~_a the value at r_a of the linear field that fits the fluid
@@ -351,7 +351,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, ker
             dx = x[a] - x[b]
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
-            vb = row_weight(weight, a, k, weighted) * m[b] / rho0
+            vb = row_weight(weight, a, k, weighted) * m[b] * (1.0 / rho0)
             w = vb * kernel_w(r, h, kernel)
             su += w * (u[b] - u[a])
             sv += w * (v[b] - v[a])

@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from .kernel import FAST_MATH, kernel_dwdr
+from .kernel import kernel_dwdr
 from .neighbours import row_weight
 from .threads import threaded
 
@@ -69,7 +69,7 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
             - tangent * (gxa * dx * (1.0 - nx) + gya * dy * (1.0 - ny)))
 
 
-@threaded(parallel=True, fastmath=FAST_MATH)
+@threaded(parallel=True)
 def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight,
                  h, kernel, unknown, n_unknown, known, neumann, tangent, work):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first

@@ -1,6 +1,9 @@
 """The solver's result does not depend on how many threads run it: every parallel loop
-writes only its own particle's (or its own preconditioner block's) values, and the
-reductions of the PPE solve are serial."""
+writes only its own particle's (or its own preconditioner block's) values, the
+reductions of the PPE solve are serial, and the one-thread and parallel forms of each
+pass (``solver.threads``) are compiled without value-changing floating-point flags. With
+numba's fastmath "arcp" the forms of the PPE assembly and the gradient differed in their
+last bits from the first step of this scene (a deep curtain), not at d_immer/d = 0.5."""
 import numba
 import numpy as np
 import pytest
@@ -11,7 +14,7 @@ from solver.step import ISPHState
 
 
 def advance(threads, steps=15):
-    scene = solver.Scene(depth=0.2, wave=solver.SolitaryWave(0.4, crest_x=0.9), structure=solver.Curtain(1.3, 0.5),
+    scene = solver.Scene(depth=0.2, wave=solver.SolitaryWave(0.6, crest_x=0.9), structure=solver.Curtain(1.3, 0.75),
                          length=2.0, fidelity="draft")
     before = numba.get_num_threads()
     numba.set_num_threads(threads)
