@@ -85,7 +85,8 @@ def waterline_particle(x, y, n_fluid, face, l0, reach):
     thrown off the sheet by more than that does not count; a rising sheet that gravity
     stretches does, though its particles draw apart: at eps = 0.5 (paper fidelity) the
     top particle rose another 0.024 d, 1.0 l0 from the face, after it had drawn 2.4 l0
-    away from the one below (the rule of 2 l0 before cut the run-up there)."""
+    away from the one below (the rule of 2 l0 before cut the run-up there). -1 when no
+    water touches the face."""
     near = np.flatnonzero((x[:n_fluid] > face - 3.0 * l0) & (x[:n_fluid] < face))
     order = near[np.argsort(y[near])]
     below = 0.0

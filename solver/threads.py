@@ -25,6 +25,7 @@ class Threaded:
 
     def __init__(self, func, options):
         self.func = func
+        self.parallel = options.pop("parallel", False)  # whether the form for several threads is numba-parallel
         self.options = options
         self.forms = {}
         self.__doc__ = func.__doc__
@@ -35,8 +36,7 @@ class Threaded:
     def form(self, parallel: bool):
         """The dispatcher that runs on several threads (``parallel``) or on one."""
         if parallel not in self.forms:
-            self.forms[parallel] = numba.njit(cache=True, **{**self.options, "parallel": parallel and
-                                                             self.options.get("parallel", False)})(
+            self.forms[parallel] = numba.njit(cache=True, parallel=parallel and self.parallel, **self.options)(
                 _bound(self.func, parallel))
         return self.forms[parallel]
 
@@ -45,7 +45,8 @@ class Threaded:
 
 
 def threaded(**options):
-    """Decorator: ``Threaded(func, options)``."""
+    """Decorator: ``Threaded(func, options)`` (``options``: numba.njit's, ``parallel``
+    among them for the form on several threads)."""
     return lambda func: Threaded(func, options)
 
 

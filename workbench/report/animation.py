@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from PIL import Image
 
-from .curtain import draw_particles, particle_field
+from .curtain import PRESSURE_MAX, VERTICAL_EXAGGERATION, draw_particles, particle_field
 from .stored import StoredCase
 from .style import STYLE
 
@@ -39,8 +39,8 @@ def frames(c: StoredCase, snaps) -> list:
             x, y, p = particle_field(c, k, snaps)
             art.set_offsets(np.column_stack([x, y]))
             art.set_array(p)
-            title.set_text(f"{c.label()}: t/τ = {times[k] / c.tau:5.1f}   (colour: p/(ρ g d) 0-1.5; "
-                           f"vertical exaggeration 4×)")
+            title.set_text(f"{c.label()}: t/τ = {times[k] / c.tau:5.1f}   (colour: p/(ρ g d) 0-{PRESSURE_MAX:g}; "
+                           f"vertical exaggeration {VERTICAL_EXAGGERATION:g}×)")
             fig.canvas.restore_region(background)
             ax.draw_artist(art)
             ax.draw_artist(title)
