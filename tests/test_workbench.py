@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import solver
 from workbench import store
 from workbench.analysis import VERSION as ANALYSIS_VERSION
-from workbench.cli import main
+from workbench.cli import _stored_study, main
 from workbench.runner import run_study
 from workbench.study import (StudyError, case_id, estimate_cost, load_studies, load_study, numerics_changes,
                              step_cost_us)
@@ -352,6 +353,36 @@ def test_a_study_named_by_its_file_reads_back_from_the_workspace(tmp_path, capsy
     assert record["case_id"] in out and ",done," in out and "pending" not in out
     assert main(["list"]) == 0
     assert "unnamed: 1 done" in capsys.readouterr().out
+
+
+def test_a_saved_study_expands_to_the_cases_it_ran_after_a_numerics_default_moves(tmp_path, capsys):
+    """status, report and reanalyse re-expand a workspace's saved study text against the
+    Numerics defaults it ran with (kept in study.json), not today's: a default moved since
+    does not turn its cases into others, and a late setting (in a case id only away from its
+    default) stays out of the ids as it did then while the cases keep its value."""
+    ws = tmp_path / "ws"
+    study = load_study(str(flume_study(tmp_path, eps="[0.2, 0.3]")))
+    store.save_study(ws, study)
+    path = ws / study.name / "study.json"
+    saved = json.loads(path.read_text())
+    assert saved["numerics_defaults"]["density_relaxation"] == solver.Numerics().density_relaxation
+    # as if it had run when density_relaxation (in every id) and rate_courant (late) defaulted to 0.3
+    then = dict(saved["numerics_defaults"], density_relaxation=0.3, rate_courant=0.3)
+    assert then != saved["numerics_defaults"]
+    path.write_text(json.dumps(dict(saved, numerics_defaults=then)))
+    pinned = load_study(str(flume_study(tmp_path, name="pinned", extra="[numerics]\ndensity_relaxation = 0.3")))
+    ran = [c.case_id for c in pinned.cases]
+    assert set(ran).isdisjoint(c.case_id for c in study.cases)
+    stored = _stored_study(ws, study.name, None)
+    assert [c.case_id for c in stored.cases] == ran
+    assert all(c.scene().numerics.rate_courant == 0.3 and c.scene().numerics.density_relaxation == 0.3
+               for c in stored.cases)
+    assert main(["status", study.name, "--workspace", str(ws), "--format", "csv"]) == 0
+    out = capsys.readouterr().out
+    assert all(i in out for i in ran)
+    # a study saved before study.json kept the defaults reads against today's
+    path.write_text(json.dumps({k: v for k, v in saved.items() if k != "numerics_defaults"}))
+    assert [c.case_id for c in _stored_study(ws, study.name, None).cases] == [c.case_id for c in study.cases]
 
 
 def test_reanalyse_recomputes_stored_metrics_from_the_series_and_keeps_the_budget(tmp_path, capsys):

@@ -113,7 +113,8 @@ def _reanalyse(root, names, fidelity) -> int:
 
 def _stored_study(root: Path, name: str, fidelity: str | None):
     """The study as last run in the workspace (its saved file, at the fidelity it ran at
-    unless ``fidelity`` says otherwise), else the study file. Of a suite, only the saved
+    unless ``fidelity`` says otherwise, against the Numerics defaults it ran with), else the
+    study file. Of a suite, only the saved
     part is parsed; the run's fidelity is an override only where it differs from the
     part's own (a suite's parts each keep theirs when the run named none)."""
     saved = store.saved_study(root, Path(name).stem if name.endswith(".toml") else name)
@@ -122,9 +123,10 @@ def _stored_study(root: Path, name: str, fidelity: str | None):
     # parsed under the file name it ran from: a study (or suite) without a name in its
     # [study] ([suite]) table is named by its file's stem
     path, parts = Path(saved["file"]), [saved["part"]] if saved.get("part") else None
-    study = parse_studies(saved["text"], path, fidelity, parts)[0]
+    defaults = saved.get("numerics_defaults")  # absent from studies saved before they were kept
+    study = parse_studies(saved["text"], path, fidelity, parts, defaults)[0]
     if fidelity is None and study.fidelity != saved["fidelity"]:
-        study = parse_studies(saved["text"], path, saved["fidelity"], parts)[0]
+        study = parse_studies(saved["text"], path, saved["fidelity"], parts, defaults)[0]
     return study
 
 

@@ -29,6 +29,7 @@ import platform
 import socket
 import subprocess
 import tempfile
+from dataclasses import fields
 from importlib import metadata
 from pathlib import Path
 
@@ -137,11 +138,19 @@ def now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
+def numerics_defaults() -> dict:
+    """Today's ``solver.Numerics`` defaults, by field: what a study file resolves against
+    (``study.parse_doc``) and what a saved study records."""
+    return {f.name: f.default for f in fields(solver.Numerics)}
+
+
 def save_study(root: Path, study):
-    """Keep the study file's text and the fidelity it ran at beside its cases, so that
-    status and report work from the workspace alone."""
+    """Keep the study file's text, the fidelity it ran at and the ``solver.Numerics``
+    defaults it resolved against beside its cases, so that status, report and reanalyse
+    work from the workspace alone and still find its cases after a default moves."""
     write_json(root / study.name / "study.json", {"name": study.name, "file": str(study.path), "text": study.text,
-                                                  "part": study.part, "fidelity": study.fidelity, "saved": now()})
+                                                  "part": study.part, "fidelity": study.fidelity,
+                                                  "numerics_defaults": numerics_defaults(), "saved": now()})
 
 
 def saved_study(root: Path, name: str) -> dict | None:

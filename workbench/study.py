@@ -37,7 +37,7 @@ from solver.particles import build_particles
 from solver.scene import FIDELITY_DEPTH_FRACTION, SceneError
 from solver.waves import exact_solitary_wave, tail_distance
 
-from .store import spacing_key
+from .store import numerics_defaults, spacing_key
 
 STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
 KINDS = ("wall", "curtain", "flume")
@@ -349,15 +349,18 @@ def load_studies(name_or_path: str, fidelity: str | None = None, parts: list | N
     return parse_studies(path.read_text(), path, fidelity, parts)
 
 
-def parse_studies(text: str, path, fidelity: str | None = None, parts: list | None = None) -> list[Study]:
+def parse_studies(text: str, path, fidelity: str | None = None, parts: list | None = None,
+                  defaults: dict | None = None) -> list[Study]:
     """``load_studies`` on the TOML ``text`` (``path`` names it in errors). Only the parts
     named in ``parts`` are parsed, so that a fidelity one part cannot take (a curtain too
-    deep for draft) does not refuse the others."""
+    deep for draft) does not refuse the others. ``defaults``: the ``solver.Numerics``
+    defaults to resolve the text against (those a saved study ran with,
+    ``numerics_defaults``); today's when None."""
     doc = _toml(text, path)
     if "suite" not in doc:
         if parts:
             raise StudyError(f"--part {parts[0]}: {path} is a study, not a suite; drop --part")
-        return [parse_doc(doc, text, path, fidelity)]
+        return [parse_doc(doc, text, path, fidelity, defaults=defaults)]
     unknown = set(doc) - {"suite", "part", "numerics"}
     if unknown:
         raise StudyError(f"{path}: unknown section [{sorted(unknown)[0]}] in a suite; allowed: [suite], [numerics], "
@@ -390,7 +393,7 @@ def parse_studies(text: str, path, fidelity: str | None = None, parts: list | No
         top["name"] = f"{name}-{part}"
         if "fidelity" in head:
             top.setdefault("fidelity", head["fidelity"])
-        study = parse_doc(body, text, path, fidelity, where=f" [part.{part}]", scheme=shared)
+        study = parse_doc(body, text, path, fidelity, where=f" [part.{part}]", scheme=shared, defaults=defaults)
         study.part = part
         studies.append(study)
     return studies
@@ -409,10 +412,14 @@ def parse_study(text: str, path, fidelity: str | None = None) -> Study:
 
 
 def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: str = "",
-              scheme: dict | None = None) -> Study:
+              scheme: dict | None = None, defaults: dict | None = None) -> Study:
     """Validate and expand a study's parsed TOML ``doc`` (``text`` is kept with it; errors
     name ``path`` and the suite part ``where``; ``scheme``: its suite's [numerics], already
-    in ``doc``'s, kept on each case as the scheme its knobs are read against)."""
+    in ``doc``'s, kept on each case as the scheme its knobs are read against; ``defaults``:
+    the Numerics defaults to resolve against, as ``parse_studies``). Defaults that differ
+    from today's act as a [numerics] table beneath the file's, and a late setting
+    (``LATE_NUMERICS``) leaves the case id where it equals them, so a study saved before a
+    default moved expands to the cases it ran."""
     study_path, path = Path(str(path)), f"{path}{where}"
     unknown = set(doc) - set(SECTIONS)
     if unknown:
@@ -436,11 +443,15 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
             raise StudyError(f"{path}: [scene] unknown key {k!r} for a {kind} scene; allowed: "
                              f"{', '.join(sorted(scene_keys))}")
         base[k] = _check_type(path, "scene", k, v, SCENE_KEYS[k])
+    today = numerics_defaults()
+    defaults = {**today, **{k: v for k, v in (defaults or {}).items() if k in today}}
+    pinned = {k: v for k, v in defaults.items() if v != today[k]}
+    base.update(pinned)
     for k, v in doc.get("numerics", {}).items():
         if k not in NUMERIC_KEYS:
             raise StudyError(f"{path}: [numerics] unknown key {k!r}; allowed: {', '.join(sorted(NUMERIC_KEYS))}")
         base[k] = _check_type(path, "numerics", k, v, _numeric_type(k))
-    scheme = {k: _check_type(path, "numerics", k, v, _numeric_type(k)) for k, v in (scheme or {}).items()}
+    scheme = {**pinned, **{k: _check_type(path, "numerics", k, v, _numeric_type(k)) for k, v in (scheme or {}).items()}}
     base["fidelity"] = head.get("fidelity", "draft")
     if fidelity is not None:
         if fidelity not in FIDELITY_DEPTH_FRACTION:
@@ -497,7 +508,7 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
             raise _scene_error(path, exc, base, grid, point) from None
         values["duration"] = head.get("duration") or default_duration(kind, scene, values["gauges"])
         numerics = {f.name: getattr(scene.numerics, f.name) for f in fields(solver.Numerics)
-                    if not (f.name in LATE_NUMERICS and getattr(scene.numerics, f.name) == f.default)
+                    if not (f.name in LATE_NUMERICS and getattr(scene.numerics, f.name) == defaults[f.name])
                     and not (f.name in CURTAIN_NUMERICS and kind != "curtain")}
         statepoint = {"kind": kind, "l0": scene.spacing, "length": scene.flume_length, "crest_x": scene.crest_x,
                       "numerics": numerics,

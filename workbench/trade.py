@@ -15,19 +15,18 @@ rest. Reads files only (no solver call).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
-import solver
-
 from .convergence import Convergence, richardson
 from .references import exact_froude, runup_su_mirie
+from .store import numerics_defaults
 from .study import LADDER_STEP_COST_US, OVERHEAD, step_cost_us
 from .tables import scaled
 
-NUMERIC_DEFAULTS = {f.name: f.default for f in fields(solver.Numerics)}
+NUMERIC_DEFAULTS = numerics_defaults()
 KNOB_NAMES = {"courant": "C", "h_over_l0": "h/l0", "ppe_tolerance": "tol", "length": "L/m"}
 
 
