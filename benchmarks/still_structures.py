@@ -1,6 +1,6 @@
 """Still water against structures for 20 tau (structures issue #11, check 1):
 
-    python benchmarks/still_structures.py [--fidelity paper] [--immersions 0,0.5,0.75,0.9]
+    python benchmarks/still_structures.py [--fidelity paper] [--immersions 0,0.5,0.75,0.9] [key=value ...]
 
 For a curtain at each immersion (2 m tank, curtain at 0.7 m, d = 0.2 m) and for a vertical
 wall (1 m tank), over the second half of the run: each face's time-mean thrust over
@@ -8,7 +8,8 @@ rho g h_w^2 / 2 of its wetted depth h_w (target within 2%), its step-to-step sca
 (std of successive differences / sqrt 2, target <= 1% of that), the net force's mean and
 largest |F| in rho g d^2 (target <= 0.005), and the bed pressure beside the face over its
 hydrostatic value (target within 2%). The measurement is the CI test's
-(``tests/test_curtain_still_water.still_faces``), which runs it at draft.
+(``tests/test_curtain_still_water.still_faces``), which runs it at draft. ``key=value``
+pairs change ``solver.Numerics`` (e.g. ``wall_jump=0.5``).
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 import solver  # noqa: E402
 from test_curtain_still_water import D, G, RHO, still_faces, step_scatter  # noqa: E402
+from workbench.study import numerics_changes  # noqa: E402
 
 
 def line(name, sea, lee, ref, bed, seconds):
@@ -40,8 +42,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fidelity", default="paper", choices=["draft", "paper", "fine"])
     ap.add_argument("--immersions", default="0,0.5,0.75,0.9")
+    ap.add_argument("changes", nargs="*", help="Numerics changes, key=value")
     args = ap.parse_args()
-    num = solver.Numerics()
+    num = solver.Numerics(**numerics_changes(args.changes))
     for imm in (float(v) for v in args.immersions.split(",")):
         start = time.perf_counter()
         out = still_faces(solver.Curtain(x=0.7, immersion=imm), num, fidelity=args.fidelity)

@@ -216,6 +216,12 @@ class Numerics:
                   of C (0.507, 0.524, 0.524 at C 0.05, 0.1, 0.2) but still water, the
                   curtain's still water and the flume failed their tests (9 of 18): the
                   strengths of C 0.1 are what keep them quiet
+    wall_jump     strength of the mirror walls' Neumann jump rho0 u*.n/dt (1: the whole
+                  normal velocity each step, under ``rate_courant``'s scaling). It also
+                  acts one and two spacings from a face, where a steep wave's jet
+                  converges on the wall: wall eps 0.75, paper fidelity, d = 1 m, run-up
+                  1.63 d at 1, 1.93 d at 0.5 (Su & Mirie 2.10; README "Accuracy").
+                  Default 1
     """
 
     courant: float = 0.1
@@ -239,6 +245,7 @@ class Numerics:
     dummy_layers: int = 3
     surface_filter: float = 2.0
     rate_courant: float = 0.1
+    wall_jump: float = 1.0
     gravity: float = 9.81
     rho0: float = 1000.0
 
@@ -303,6 +310,8 @@ class Numerics:
                   "must lie in [0, 1.5] (in l0: water beside the faces keeps about l0 from the plane)")
         if not self.surface_filter >= 0.0:
             _fail("numerics.surface_filter", self.surface_filter, "must be >= 0 (0 = off; in sqrt(l0/g))")
+        if not 0.0 <= self.wall_jump <= 1.0:
+            _fail("numerics.wall_jump", self.wall_jump, "must lie in [0, 1] (1: the whole u*.n each step)")
         if not self.rate_courant >= 0.0:
             _fail("numerics.rate_courant", self.rate_courant, "must be >= 0 (0: once per step; default 0.1)")
         if not 2 <= self.dummy_layers <= 6:

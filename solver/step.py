@@ -144,7 +144,7 @@ class ISPHState:
         paper_walls = num.walls == "ppe"
         # the per-step relaxations' strength at this step (``Numerics.rate_courant``)
         rate = min(1.0, num.courant / num.rate_courant) if num.rate_courant > 0.0 else 1.0
-        neumann = 0.0 if paper_walls else rate * num.rho0 / dt        # Neumann: dP/dn = rho0 u*.n/dt
+        neumann = 0.0 if paper_walls else num.wall_jump * rate * num.rho0 / dt  # Neumann: dP/dn = rho0 u*.n/dt
         tangent = 0.0 if paper_walls else num.rho0  # ... and the last step's grad P on a wall's tangent
         if self.fresh_table and num.viscosity > 0.0:
             self._neighbours(self.x, self.y)  # first step or re-sorted: a table at r(t) for the viscous term

@@ -38,6 +38,8 @@ def test_wave_and_curtain_ranges():
         solver.Numerics(courant=-1.0)
     with pytest.raises(ValueError, match=r"numerics.surface_filter = -1.0.*>= 0"):
         solver.Numerics(surface_filter=-1.0)
+    with pytest.raises(ValueError, match=r"numerics.wall_jump = 1.5.*\[0, 1\]"):
+        solver.Numerics(wall_jump=1.5)
 
 
 def test_fidelity_presets_and_override():
