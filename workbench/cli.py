@@ -114,9 +114,9 @@ def _reanalyse(root, names, fidelity) -> int:
 def _stored_study(root: Path, name: str, fidelity: str | None):
     """The study as last run in the workspace (its saved file, at the fidelity it ran at
     unless ``fidelity`` says otherwise, against the Numerics defaults it ran with), else the
-    study file. Of a suite, only the saved
-    part is parsed; the run's fidelity is an override only where it differs from the
-    part's own (a suite's parts each keep theirs when the run named none)."""
+    study file. Of a suite, only the saved part is parsed; the run's fidelity is an
+    override only where it differs from the part's own (a suite's parts each keep theirs
+    when the run named none)."""
     saved = store.saved_study(root, Path(name).stem if name.endswith(".toml") else name)
     if saved is None:
         return load_study(name, fidelity)
