@@ -220,8 +220,10 @@ class Numerics:
                   normal velocity each step, under ``rate_courant``'s scaling). It also
                   acts one and two spacings from a face, where a steep wave's jet
                   converges on the wall: wall eps 0.75, paper fidelity, d = 1 m, run-up
-                  1.63 d at 1, 1.93 d at 0.5 (Su & Mirie 2.10; README "Accuracy").
-                  Default 1
+                  1.63 d at 1, 1.93 d at 0.5 (Su & Mirie 2.10; README "Accuracy"). But at
+                  0.5 still water's faces carry 0.952-0.981 of their hydrostatic thrust
+                  (0.9995-1.0002 at 1) and the wall cases lose 0.18-0.79% of their volume
+                  (0.08-0.14%). Default 1
     """
 
     courant: float = 0.1
