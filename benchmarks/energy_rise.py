@@ -1,14 +1,15 @@
 """Where the energy rise of a small wave comes from: the fluid's kinetic and potential
 energy, and its volume, over the first few tau of a free solitary wave.
 
-    python benchmarks/energy_rise.py [--fidelity paper] [--eps 0.3] [--taus 5]
+    python benchmarks/energy_rise.py [--fidelity paper] [--eps 0.3] [--taus 5] [key=value ...]
 
 Wall scene, d = 1 m (the wave runs free for the first ~10 tau: the wall is far). At each
 tau it prints the change of the kinetic energy (sum m u^2 / 2), of the potential energy
 (sum m g y), their sum as a share of the wave's energy (the extremes' ``energy_rise``
 limit is 1%), the change of the water's volume (the surface-height integral,
 ``probes.fluid_volume``), and the potential energy that a uniform lift of the free surface
-by that volume change would add: rho g V (V / L) dV / V.
+by that volume change would add: rho g V (V / L) dV / V. ``key=value`` arguments change
+``solver.Numerics`` settings from the defaults (e.g. ``shifting=0.4``).
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ import argparse
 import numpy as np
 
 import solver
+from workbench.study import numerics_changes
 from solver.particles import build_particles
 from solver.probes import fluid_volume, lattice_sum
 from solver.step import ISPHState
@@ -27,9 +29,10 @@ def main():
     ap.add_argument("--fidelity", default="paper", choices=["draft", "paper", "fine"])
     ap.add_argument("--eps", type=float, default=0.3, help="wave amplitude a/d (default 0.3)")
     ap.add_argument("--taus", type=int, default=5, help="how many tau = sqrt(d/g) to run (default 5)")
+    ap.add_argument("changes", nargs="*", help="Numerics changes, key=value")
     args = ap.parse_args()
     scene = solver.Scene(depth=1.0, wave=solver.SolitaryWave(args.eps), structure=solver.VerticalWall(),
-                         fidelity=args.fidelity)
+                         fidelity=args.fidelity, numerics=solver.Numerics(**numerics_changes(args.changes)))
     num, l0 = scene.numerics, scene.spacing
     state = ISPHState(build_particles(scene), num, l0)
     nf, h, length = state.nf, num.h_over_l0 * l0, scene.flume_length
@@ -44,7 +47,7 @@ def main():
     mass = state.m[:nf].sum()
     wave = ke0 + pe0 - num.gravity * mass * mass / (2.0 * num.rho0 * length)
     tau = np.sqrt(scene.depth / num.gravity)
-    print(f"wall scene d = 1 m, eps = {args.eps}, {args.fidelity} (l0 = {l0:.3f} m, {state.x.size} particles, "
+    print(f"wall scene d = 1 m, eps = {args.eps}, {args.fidelity} {' '.join(args.changes)} (l0 = {l0:.3f} m, {state.x.size} particles, "
           f"L = {length:.2f} m): the wave's energy {wave:.1f} J/m")
     t = 0.0
     for k in range(1, args.taus + 1):
