@@ -21,6 +21,7 @@ from .waves import MAX_EPSILON, tail_distance
 FIDELITY_DEPTH_FRACTION = {"draft": 1.0 / 12.0, "paper": 1.0 / 20.0, "fine": 1.0 / 40.0}
 MIN_PARTICLES_PER_DEPTH = 8
 MIN_GAP_PARTICLES = 2  # particles across the gap under a curtain's tip, at the least
+MAX_TOE = 0.01  # the largest elevation (in d) of a wave's toe at the structure at t = 0 (SolitaryWave.toe)
 FLUME_RUN_OUT = 25.0  # depths of flat flume beyond the wave's tail when no structure is given
 CURTAIN_LEE_ROOM = 10.0  # depths beyond the tail on the lee side of a curtain, length=None
 
@@ -44,16 +45,29 @@ class SolitaryWave:
     """Incident solitary wave of amplitude epsilon = a/d, travelling in +x.
 
     ``crest_x=None`` places the crest so that the elevation at the structure (or at the
-    flume's far end) is below 1e-5 d at t = 0, the paper's rule.
+    flume's far end) is ``toe`` d at t = 0, and a flume of ``length=None`` holds the wave's
+    tails down to it. The paper's rule is 1e-5 (the default). Each spacing the crest
+    starts further off costs particles and steps and takes a little off the crest before
+    it arrives (the scheme's dissipation on the way): a wall at d = 1 m, paper fidelity,
+    with 1e-3 instead (the crest 8.8 d from the wall at eps = 0.3, 14.5 d with 1e-5) ran
+    up within 1.1%, 2.5% and 0.7% of Su & Mirie at eps = 0.1, 0.3, 0.6 (2.9%, 2.7% and
+    4.2% short with 1e-5), its force maxima within 0.7% of 1e-5's, with 34-42% fewer
+    particles and 15-25% fewer steps (at eps 0.7, where d/20 does not resolve the jet, 15
+    points further off; README "Accuracy").
     """
 
     epsilon: float
     crest_x: float | None = None
+    toe: float = 1.0e-5
 
     def __post_init__(self):
         if not isinstance(self.epsilon, (int, float)) or not 0.0 < self.epsilon <= MAX_EPSILON:
             _fail("wave.epsilon", self.epsilon,
                   f"must lie in (0, {MAX_EPSILON}]; no stable solitary wave exists beyond (Tanaka 1986)")
+        top = min(MAX_TOE, 0.1 * self.epsilon)
+        if not isinstance(self.toe, (int, float)) or not 0.0 < self.toe <= top:
+            _fail("wave.toe", self.toe, f"must lie in (0, {top:g}] (in d: at most {MAX_TOE:g} and a tenth of "
+                  f"epsilon; the paper's rule is 1e-5)")
 
 
 @dataclass(frozen=True)
@@ -324,7 +338,7 @@ class Numerics:
 class Scene:
     """A solitary wave (or still water, ``wave=None``) in a flume of still-water depth ``depth`` (m), optionally against a
     structure. ``length=None`` sizes the flume from the wave and the structure: it holds
-    the wave's tails down to 1e-5 d and, for a curtain, room on the lee side for the
+    the wave's tails down to ``wave.toe`` d (1e-5, the paper's rule) and, for a curtain, room on the lee side for the
     transmitted wave. ``l0`` overrides the fidelity presets draft (d/12), paper (d/20) and
     fine (d/40). Gauge positions (m) record the free-surface elevation."""
 
@@ -384,8 +398,8 @@ class Scene:
 
     @property
     def tail(self) -> float:
-        """Distance (m) from the crest at which the wave's elevation falls below 1e-5 d."""
-        return tail_distance(self.wave.epsilon) * self.depth if self.wave is not None else 0.0
+        """Distance (m) from the crest at which the wave's elevation falls to ``wave.toe`` d."""
+        return tail_distance(self.wave.epsilon, self.wave.toe) * self.depth if self.wave is not None else 0.0
 
     @property
     def flume_length(self) -> float:

@@ -58,11 +58,23 @@ def test_every_preset_models_the_papers_curtains_as_asked(fidelity):
         assert s.curtain_tip == pytest.approx(0.2 * (1.0 - immersion), abs=1e-12)
 
 
-def test_crest_follows_the_papers_rule():
-    s = scene(structure=solver.VerticalWall())
-    wave = solver.exact_solitary_wave(0.3)
+@pytest.mark.parametrize("eps, toe", [(0.3, None), (0.1, 1e-3), (0.6, 1e-3)])
+def test_crest_starts_with_the_waves_toe_at_the_wall(eps, toe):
+    """The paper's rule (toe 1e-5 d at the wall at t = 0) and a nearer start: the exact
+    wave's elevation at the wall is (a little below) the toe, and the flume sized by the
+    wave holds its rear tail down to the same level (the crest in the middle)."""
+    wave = solver.SolitaryWave(eps) if toe is None else solver.SolitaryWave(eps, toe=toe)
+    s = scene(wave=wave, structure=solver.VerticalWall())
+    exact = solver.exact_solitary_wave(eps)
     gap = (s.structure_x - s.crest_x) / s.depth
-    assert wave.surface([gap])[0] < 1.2e-5
+    assert 0.5 * wave.toe < exact.surface([gap])[0] <= wave.toe
+    assert s.crest_x == pytest.approx(0.5 * s.flume_length, abs=s.spacing)
+
+
+@pytest.mark.parametrize("eps, toe", [(0.3, 0.0), (0.3, -1e-3), (0.3, 0.02), (0.05, 0.008)])
+def test_a_toe_out_of_range_names_its_field_and_limit(eps, toe):
+    with pytest.raises(ValueError, match=r"wave\.toe = .* must lie in \(0, "):
+        solver.SolitaryWave(eps, toe=toe)
 
 
 def test_scene_builds_only_what_it_needs():

@@ -47,6 +47,23 @@ def test_a_case_id_moves_with_the_settings_that_act_on_its_scene(tmp_path, scene
     assert (ids[0] != ids[1]) == moves
 
 
+def test_a_wall_study_with_a_nearer_toe_runs_a_shorter_flume_and_other_cases(tmp_path):
+    """[scene] toe moves the crest and sizes the flume and the run; without it the case
+    is the paper rule's, with the id its kept run had before the key existed (the eps =
+    0.3 wall at paper fidelity in benchmarks/results/paper_runs, run before 1e-3 moved in)."""
+    cases = []
+    for toe in ("", "toe = 1e-3\n"):
+        path = tmp_path / f"w{len(cases)}.toml"
+        path.write_text(f'[study]\nname = "w"\nscene = "wall"\nfidelity = "paper"\n[scene]\ndepth = 1.0\n'
+                        f'epsilon = 0.3\n{toe}')
+        cases.append(load_study(str(path)).cases[0])
+    paper, near = cases
+    assert paper.case_id == "0f897bd09db4"
+    assert near.case_id != paper.case_id
+    assert near.scene().flume_length < 0.65 * paper.scene().flume_length
+    assert near.duration < paper.duration
+
+
 def test_numerics_changes_from_the_command_line_are_typed_and_checked():
     assert numerics_changes(["tip_crossing=0", "dummy_layers=4", "source=density"]) == {
         "tip_crossing": 0.0, "dummy_layers": 4, "source": "density"}

@@ -5,7 +5,7 @@ A study answers one scientific question. Its file holds
     [study]     name, description, scene ("wall" | "curtain" | "flume"), fidelity,
                 duration (s, optional: sized from the scene when absent)
     [scene]     fixed scene values: depth, length, epsilon, immersion, curtain_x,
-                crest_x, l0, gauges
+                crest_x, toe, l0, gauges
     [numerics]  optional solver settings (fields of ``solver.Numerics``)
     [grid]      lists that are crossed into cases; keys are scene or numerics keys, or
                 fidelity
@@ -43,17 +43,17 @@ STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
 KINDS = ("wall", "curtain", "flume")
 SECTIONS = ("study", "scene", "numerics", "grid", "report")
 SCENE_KEYS = {"depth": float, "length": float, "epsilon": float, "immersion": float, "curtain_x": float,
-              "crest_x": float, "l0": float, "gauges": list}
-_PLAIN_SCENE = {"depth", "length", "epsilon", "crest_x", "l0", "gauges"}
+              "crest_x": float, "toe": float, "l0": float, "gauges": list}
+_PLAIN_SCENE = {"depth", "length", "epsilon", "crest_x", "toe", "l0", "gauges"}
 SCENE_KEYS_BY_KIND = {"wall": _PLAIN_SCENE, "flume": _PLAIN_SCENE, "curtain": set(SCENE_KEYS)}
 # units of the keys a grid or summary carries (UDUNITS); keys without units are absent
 KEY_UNITS = {"depth": "m", "length": "m", "epsilon": "1", "immersion": "1", "curtain_x": "m", "crest_x": "m",
-             "l0": "m", "duration": "s", "courant": "1", "h_over_l0": "1", "viscosity": "m2 s-1",
+             "toe": "1", "l0": "m", "duration": "s", "courant": "1", "h_over_l0": "1", "viscosity": "m2 s-1",
              "surface_threshold": "1", "surface_anchor": "1", "surface_ramp": "1", "tip_band": "1", "tip_crossing": "1",
              "density_relaxation": "1", "ppe_tolerance": "1", "ppe_max_iterations": "1", "shifting": "1",
              "dummy_layers": "1", "surface_filter": "1", "rate_courant": "1", "gravity": "m s-2", "rho0": "kg m-3"}
 # the solver's field names (solver.SceneError.field) -> the study file's keys
-FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "structure.immersion": "immersion",
+FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "wave.toe": "toe", "structure.immersion": "immersion",
               "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth", "length": "length", "l0": "l0",
               "fidelity": "fidelity", "duration": "duration"}
 NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
@@ -211,7 +211,8 @@ def build_scene(kind: str, values: dict, with_gauges: bool = True) -> solver.Sce
         structure = solver.Curtain(x=values["curtain_x"], immersion=values["immersion"])
     return solver.Scene(
         depth=values["depth"],
-        wave=solver.SolitaryWave(values["epsilon"], crest_x=values.get("crest_x")),
+        wave=solver.SolitaryWave(values["epsilon"], crest_x=values.get("crest_x"),
+                                 **({"toe": values["toe"]} if "toe" in values else {})),
         structure=structure,
         gauges=tuple(values.get("gauges", ())) if with_gauges else (),
         length=values.get("length"),
@@ -226,7 +227,7 @@ def default_duration(kind: str, scene: solver.Scene, gauges) -> float:
     d, g = scene.depth, scene.numerics.gravity
     c = exact_solitary_wave(scene.wave.epsilon).froude * np.sqrt(g * d)
     tau = np.sqrt(d / g)
-    width = 2.0 * scene.tail / c  # time the whole wave, tails down to 1e-5 d, takes to pass a gauge
+    width = 2.0 * scene.tail / c  # time the whole wave, tails down to its toe, takes to pass a gauge
     if kind == "wall":
         return (scene.flume_length - scene.crest_x) / c + 15.0 * tau
     if kind == "curtain":
