@@ -130,6 +130,18 @@ def test_wall_attachment_maximum_detachment_order():
     assert m.residence_time == pytest.approx(0.9, abs=0.04)
 
 
+def test_a_crest_too_flat_to_place_at_the_wall_has_no_residence_time():
+    """A low, broad crest whose surface half a depth out reads a little above the wall's
+    run-up (the noise of a wave ~1 l0 high) at every sample but the maximum's: the line
+    cannot say when the crest sits at the wall, so the times are NaN, not 0 apart."""
+    t = np.linspace(0, 4, 801)
+    runup = 0.05 * np.exp(-((t - 2.0) / 0.8) ** 2)
+    near = np.vstack([0.9 * runup, runup + 0.004 * (np.abs(t - 2.0) > 0.003), 0.95 * runup])
+    m = wall_metrics(t, runup, near)
+    assert m.runup_max == pytest.approx(0.05, rel=1e-3)
+    assert np.isnan(m.residence_time) and np.isnan(m.t_attach) and np.isnan(m.eta_detach)
+
+
 def test_force_single_and_double_peaks():
     t = np.linspace(0, 2, 2001)
     single = np.exp(-((t - 1) / 0.1) ** 2)

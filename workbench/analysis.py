@@ -20,8 +20,10 @@ GRAVITY = 9.81
 # 1: the reflected and transmitted crests searched to the end of the record;
 # 2: searched in bounded windows (``coefficients``);
 # 3: the wall's incident celerity from the crest's start to the gauge 6 d before the wall
-#    (``celerity_from_start``), not between that gauge and the one 3 d before the wall.
-VERSION = 3
+#    (``celerity_from_start``), not between that gauge and the one 3 d before the wall;
+# 4: a crest the gauge line places at the wall at no sample but the run-up maximum's has no
+#    attachment, detachment or residence time (NaN; they were that one sample's, 0 apart).
+VERSION = 4
 
 
 class RecordTooShort(ValueError):
@@ -179,7 +181,11 @@ def wall_metrics(time, runup, eta_near) -> WallMetrics:
     ordered towards it. The crest (the highest point of the surface) is attached to the
     wall while it is at the wall or at the last gauge before it (so the times are known to
     that gauge's distance over the celerity): attachment is the first such moment around
-    the maximum run-up, detachment the last (Cooker et al. 1997).
+    the maximum run-up, detachment the last (Cooker et al. 1997). A crest the line places
+    at the wall at no sample but the maximum's is too flat for it to locate (a gauge
+    further out reads higher, within the surface's noise): its attachment, detachment and
+    residence time are NaN. So at eps = 0.05, d = 1 m, l0 = d/20, where the gauge half a
+    depth out read 0.004 d above the wall's run-up about its maximum.
     """
     time = np.asarray(time, float)
     runup = np.asarray(runup, float)
@@ -203,6 +209,10 @@ def wall_metrics(time, runup, eta_near) -> WallMetrics:
         hi += 1
     if hi == time.size - 1:
         raise RecordTooShort("the crest is still at the wall when the record ends: run longer")
+    if lo == hi:
+        nan = float("nan")
+        return WallMetrics(runup_max=r0, t_runup_max=t0, eta_attach=nan, t_attach=nan, eta_detach=nan, t_detach=nan,
+                           residence_time=nan)
     return WallMetrics(runup_max=r0, t_runup_max=t0, eta_attach=float(runup[lo]), t_attach=float(time[lo]),
                        eta_detach=float(runup[hi]), t_detach=float(time[hi]),
                        residence_time=float(time[hi] - time[lo]))
