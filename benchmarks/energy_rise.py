@@ -18,10 +18,10 @@ import argparse
 import numpy as np
 
 import solver
-from workbench.study import numerics_changes
 from solver.particles import build_particles
 from solver.probes import fluid_volume, lattice_sum
 from solver.step import ISPHState
+from workbench.study import numerics_changes
 
 
 def main():
@@ -47,8 +47,8 @@ def main():
     mass = state.m[:nf].sum()
     wave = ke0 + pe0 - num.gravity * mass * mass / (2.0 * num.rho0 * length)
     tau = np.sqrt(scene.depth / num.gravity)
-    print(f"wall scene d = 1 m, eps = {args.eps}, {args.fidelity} {' '.join(args.changes)} (l0 = {l0:.3f} m, {state.x.size} particles, "
-          f"L = {length:.2f} m): the wave's energy {wave:.1f} J/m")
+    print(f"wall scene d = 1 m, eps = {args.eps}, {args.fidelity} {' '.join(args.changes)} (l0 = {l0:.3f} m, "
+          f"{state.x.size} particles, L = {length:.2f} m): the wave's energy {wave:.1f} J/m")
     t = 0.0
     for k in range(1, args.taus + 1):
         while t < k * tau:

@@ -53,8 +53,8 @@ KEY_UNITS = {"depth": "m", "length": "m", "epsilon": "1", "immersion": "1", "cur
              "density_relaxation": "1", "ppe_tolerance": "1", "ppe_max_iterations": "1", "shifting": "1",
              "dummy_layers": "1", "surface_filter": "1", "rate_courant": "1", "gravity": "m s-2", "rho0": "kg m-3"}
 # the solver's field names (solver.SceneError.field) -> the study file's keys
-FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "wave.toe": "toe", "structure.immersion": "immersion",
-              "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth", "length": "length", "l0": "l0",
+FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "wave.toe": "toe",
+              "structure.immersion": "immersion", "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth", "length": "length", "l0": "l0",
               "fidelity": "fidelity", "duration": "duration"}
 NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 # Numerics settings added after runs were kept: a case's id carries one only when it is set
