@@ -64,6 +64,24 @@ def test_a_wall_study_with_a_nearer_toe_runs_a_shorter_flume_and_other_cases(tmp
     assert near.duration < paper.duration
 
 
+def test_a_wall_run_ends_after_arrival_tau_past_the_crests_arrival(tmp_path):
+    """[study] after_arrival shortens a wall study's sized run by the tau it leaves out;
+    it is refused for other scenes, beside a duration and below the 6 tau Fig 3 draws."""
+    text = '[study]\nname = "w"\nscene = "{}"\n{}[scene]\ndepth = 1.0\nepsilon = 0.3\n{}'
+    path = tmp_path / "w.toml"
+    durations = []
+    for head in ("", "after_arrival = 8.0\n"):
+        path.write_text(text.format("wall", head, ""))
+        durations.append(load_study(str(path)).cases[0].duration)
+    assert durations[0] - durations[1] == pytest.approx(7.0 * np.sqrt(1.0 / 9.81), rel=1e-9)
+    for kind, head, scene in (("curtain", "after_arrival = 8.0\n", "immersion = 0.5\n"),
+                              ("wall", "after_arrival = 5.0\n", ""),
+                              ("wall", "after_arrival = 8.0\nduration = 5.0\n", "")):
+        path.write_text(text.format(kind, head, scene))
+        with pytest.raises(StudyError, match=r"\[study\] after_arrival = .*>= 6 tau"):
+            load_study(str(path))
+
+
 def test_numerics_changes_from_the_command_line_are_typed_and_checked():
     assert numerics_changes(["tip_crossing=0", "dummy_layers=4", "source=density"]) == {
         "tip_crossing": 0.0, "dummy_layers": 4, "source": "density"}

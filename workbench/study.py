@@ -3,7 +3,8 @@
 A study answers one scientific question. Its file holds
 
     [study]     name, description, scene ("wall" | "curtain" | "flume"), fidelity,
-                duration (s, optional: sized from the scene when absent)
+                duration (s, optional: sized from the scene when absent), after_arrival
+                (a wall study's tau past the crest's arrival when duration is absent)
     [scene]     fixed scene values: depth, length, epsilon, immersion, curtain_x,
                 crest_x, toe, l0, gauges
     [numerics]  optional solver settings (fields of ``solver.Numerics``)
@@ -66,7 +67,12 @@ LATE_NUMERICS = ("rate_courant", "kernel", "wall_jump")
 # left out of the ids of the other scenes (a curtain case's id carries them, so runs of
 # the scheme before them are not taken for runs of it)
 CURTAIN_NUMERICS = ("tip_crossing",)
-STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float}
+STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float,
+              "after_arrival": float}
+# tau a wall run lasts past the crest's arrival at the wall, unless [study] after_arrival
+# says otherwise (``benchmarks/shorter_runs.py``: every wall metric of the paper runs the
+# same from 6 tau on; the report's Fig 3 draws 6 tau past the maximum run-up)
+WALL_AFTER_ARRIVAL = 15.0
 SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
 # (particles per depth d/l0, us per particle-step) of whole runs on one thread each, two
@@ -222,14 +228,15 @@ def build_scene(kind: str, values: dict, with_gauges: bool = True) -> solver.Sce
     )
 
 
-def default_duration(kind: str, scene: solver.Scene, gauges) -> float:
-    """Seconds until the waves the analysis needs have passed their gauges."""
+def default_duration(kind: str, scene: solver.Scene, gauges, after_arrival: float = WALL_AFTER_ARRIVAL) -> float:
+    """Seconds until the waves the analysis needs have passed their gauges (a wall's crest
+    ``after_arrival`` tau past its arrival at the wall)."""
     d, g = scene.depth, scene.numerics.gravity
     c = exact_solitary_wave(scene.wave.epsilon).froude * np.sqrt(g * d)
     tau = np.sqrt(d / g)
     width = 2.0 * scene.tail / c  # time the whole wave, tails down to its toe, takes to pass a gauge
     if kind == "wall":
-        return (scene.flume_length - scene.crest_x) / c + 15.0 * tau
+        return (scene.flume_length - scene.crest_x) / c + after_arrival * tau
     if kind == "curtain":
         x_c = scene.curtain_x
         reflected = (2 * x_c - scene.crest_x - gauges[1]) / c
@@ -437,6 +444,10 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
     if "duration" in head and not head["duration"] > 0.0:
         raise StudyError(f"{path}: [study] duration = {head['duration']!r}: must be > 0 s "
                          f"(leave it out to size the run from the scene)")
+    if "after_arrival" in head and (kind != "wall" or "duration" in head or not head["after_arrival"] >= 6.0):
+        raise StudyError(f"{path}: [study] after_arrival = {head['after_arrival']!r}: sizes a wall study's run "
+                         f"without a duration, and must be >= 6 tau (the report's Fig 3 draws 6 tau past the "
+                         f"maximum run-up; default {WALL_AFTER_ARRIVAL:g})")
     scene_keys = SCENE_KEYS_BY_KIND[kind]
     base: dict = dict(PAPER_CURTAIN) if kind == "curtain" else {}
     for k, v in doc.get("scene", {}).items():
@@ -507,7 +518,8 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
             scene = build_scene(kind, values)
         except SceneError as exc:
             raise _scene_error(path, exc, base, grid, point) from None
-        values["duration"] = head.get("duration") or default_duration(kind, scene, values["gauges"])
+        values["duration"] = head.get("duration") or default_duration(
+            kind, scene, values["gauges"], head.get("after_arrival", WALL_AFTER_ARRIVAL))
         numerics = {f.name: getattr(scene.numerics, f.name) for f in fields(solver.Numerics)
                     if not (f.name in LATE_NUMERICS and getattr(scene.numerics, f.name) == defaults[f.name])
                     and not (f.name in CURTAIN_NUMERICS and kind != "curtain")}
