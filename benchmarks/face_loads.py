@@ -49,15 +49,21 @@ def noise(series):
     return float(np.std(np.diff(series)) / np.sqrt(2.0))
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def scene_parser(description, epsilon=0.6, start=1.4):
+    """The command line of a curtain benchmark run over a time window: spacing, wave,
+    immersion, window and ``key=value`` Numerics changes."""
+    ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--l0-fraction", type=float, default=12.0, help="d / l0 (default 12: draft)")
-    ap.add_argument("--epsilon", type=float, default=0.6)
+    ap.add_argument("--epsilon", type=float, default=epsilon)
     ap.add_argument("--immersion", type=float, default=0.75)
-    ap.add_argument("--start", type=float, default=1.4, help="s; the wave reaches the curtain at ~1.3 s")
+    ap.add_argument("--start", type=float, default=start, help="s; the wave reaches the curtain at ~1.3 s")
     ap.add_argument("--end", type=float, default=2.6, help="s")
     ap.add_argument("changes", nargs="*", help="Numerics changes, key=value")
-    args = ap.parse_args()
+    return ap
+
+
+def main():
+    args = scene_parser(__doc__.splitlines()[0]).parse_args()
     changes = numerics_changes(args.changes)
     t, sea, lee = face_loads(args.l0_fraction, args.epsilon, args.immersion, args.start, args.end, changes)
     unit = RHO * G * D * D
