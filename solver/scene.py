@@ -47,8 +47,7 @@ class SolitaryWave:
     ``crest_x=None`` places the crest so that the elevation at the structure (or at the
     flume's far end) is ``toe`` d at t = 0, and a flume of ``length=None`` holds the wave's
     tails down to it. The paper's rule is 1e-5 (the default). Each spacing the crest
-    starts further off costs particles and steps and takes a little off the crest before
-    it arrives (the scheme's dissipation on the way): a wall at d = 1 m, paper fidelity,
+    starts further off costs particles and steps: a wall at d = 1 m, paper fidelity,
     with 1e-3 instead (the crest 8.8 d from the wall at eps = 0.3, 14.5 d with 1e-5) ran
     up within 1.1%, 2.5% and 0.7% of Su & Mirie at eps = 0.1, 0.3, 0.6 (2.9%, 2.7% and
     4.2% short with 1e-5), its force maxima within 0.7% of 1e-5's, with 34-42% fewer
