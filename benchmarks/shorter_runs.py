@@ -75,9 +75,10 @@ def main():
                 found, error = structure_metrics(case, scene, series)
                 kept[pad].append(n / n_full)
                 if error:
-                    short[pad].append(f"eps {case.values['epsilon']:g}"
-                                      + (f" d_immer/d {case.values['immersion']:g}" if "immersion" in case.values else "")
-                                      + f": {error}")
+                    where = f"eps {case.values['epsilon']:g}"
+                    if "immersion" in case.values:
+                        where += f" d_immer/d {case.values['immersion']:g}"
+                    short[pad].append(f"{where}: {error}")
                     continue
                 for k, v in reference.items():
                     if k in SKIP or not np.isfinite(v):

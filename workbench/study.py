@@ -55,8 +55,8 @@ KEY_UNITS = {"depth": "m", "length": "m", "epsilon": "1", "immersion": "1", "cur
              "dummy_layers": "1", "surface_filter": "1", "rate_courant": "1", "gravity": "m s-2", "rho0": "kg m-3"}
 # the solver's field names (solver.SceneError.field) -> the study file's keys
 FIELD_KEYS = {"wave.epsilon": "epsilon", "wave.crest_x": "crest_x", "wave.toe": "toe",
-              "structure.immersion": "immersion", "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth", "length": "length", "l0": "l0",
-              "fidelity": "fidelity", "duration": "duration"}
+              "structure.immersion": "immersion", "structure.x": "curtain_x", "gauges": "gauges", "depth": "depth",
+              "length": "length", "l0": "l0", "fidelity": "fidelity", "duration": "duration"}
 NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 # Numerics settings added after runs were kept: a case's id carries one only when it is set
 # away from its default, so that the kept runs keep their ids (rate_courant's default
