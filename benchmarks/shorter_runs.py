@@ -83,7 +83,7 @@ def main():
                 for k, v in reference.items():
                     if k in SKIP or not np.isfinite(v):
                         continue
-                    scale = 1.0 if k in ("Kt", "Kr", "Kd") or k.startswith("K") else abs(v)
+                    scale = 1.0 if k.startswith("K") else abs(v)  # the coefficients absolute
                     change = abs(found.get(k, np.nan) - v) / (scale or 1.0)
                     changes[pad][k] = max(changes[pad].get(k, 0.0), change)
         print(f"## {name} ({args.workspace}, {args.fidelity}): largest change over its cases "

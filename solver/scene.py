@@ -335,11 +335,12 @@ class Numerics:
 
 @dataclass(frozen=True)
 class Scene:
-    """A solitary wave (or still water, ``wave=None``) in a flume of still-water depth ``depth`` (m), optionally against a
-    structure. ``length=None`` sizes the flume from the wave and the structure: it holds
-    the wave's tails down to ``wave.toe`` d (1e-5, the paper's rule) and, for a curtain,
-    room on the lee side for the transmitted wave. ``l0`` overrides the fidelity presets draft (d/12), paper (d/20) and
-    fine (d/40). Gauge positions (m) record the free-surface elevation."""
+    """A solitary wave (or still water, ``wave=None``) in a flume of still-water depth
+    ``depth`` (m), optionally against a structure. ``length=None`` sizes the flume from the
+    wave and the structure: it holds the wave's tails down to ``wave.toe`` d (1e-5, the
+    paper's rule) and, for a curtain, room on the lee side for the transmitted wave. ``l0``
+    overrides the fidelity presets draft (d/12), paper (d/20) and fine (d/40). Gauge
+    positions (m) record the free-surface elevation."""
 
     depth: float
     wave: SolitaryWave | None
