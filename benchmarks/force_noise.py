@@ -15,6 +15,13 @@ numbers of the structures issue (#11) in rho g d^2:
             noise and spikes of a few steps add to the peak)
   short/mean  the tau/20 over the tau/4 maximum: what the tau/4 mean takes off a peak that
             is not noise (a peak of the wave's own, a few tau wide)
+  osc %     rms of the record's oscillation about its tau-wide running mean over the 4 tau
+            about the tau/4 mean's maximum (periods of tau/20 to tau: what lifts short/mean),
+            as a share of the mean max
+  period    that oscillation's period in tau (the centroid of its spectrum's frequencies)
+  T c0/l0   the period in units of l0 / sqrt(g d): constant when the oscillation comes from
+            water passing the particle lattice at a speed ~ sqrt(g d) (the period then
+            scales with the spacing, not with the time step)
 Every case stored in ``<workspace>/<study>/cases/*/result.nc`` is listed, by grid point and
 then by the commit of the code that ran it (printed beside it): runs of one grid point
 before and after a solver change stand one above the other.
@@ -33,6 +40,22 @@ from workbench.analysis import running_mean
 RHO, G = 1000.0, 9.81
 
 
+def oscillation(t, f, tau):
+    """(rms, period) of the record's oscillation at periods of tau/20 to tau over the 4 tau
+    about its tau/4 running mean's maximum: the record less its tau-wide running mean,
+    resampled evenly, Hann-windowed; the period is the inverse of the spectrum's centroid
+    frequency over that band."""
+    peak = t[np.argmax(running_mean(t, f, 0.25 * tau))]
+    inside = np.abs(t - peak) < 2.0 * tau
+    even = np.linspace(t[inside][0], t[inside][-1], 2048)
+    wobble = np.interp(even, t, f - running_mean(t, f, tau))
+    wobble -= wobble.mean()
+    power = np.abs(np.fft.rfft(wobble * np.hanning(even.size))) ** 2
+    freq = np.fft.rfftfreq(even.size, (even[1] - even[0]) / tau)
+    band = (freq >= 1.0) & (freq <= 20.0)
+    return float(np.std(wobble)), float(power[band].sum() / (power[band] * freq[band]).sum())
+
+
 def case_numbers(path: Path) -> dict:
     record = json.loads((path / "record.json").read_text())
     with xr.open_dataset(path / "result.nc") as ds:
@@ -44,9 +67,10 @@ def case_numbers(path: Path) -> dict:
     mean = running_mean(t, f, 0.25 * tau)
     short = running_mean(t, f, 0.05 * tau)
     noise = np.std(np.diff(f)) / np.sqrt(2)
+    osc, period = oscillation(t, f, tau)
     return dict(grid=record["grid_point"], commit=record["provenance"]["git"]["commit"][:7], end=record["end"],
                 before=float(np.std(f[quiet])), noise=float(noise), raw=float(f.max()), mean=float(mean.max()),
-                short=float(short.max()))
+                short=float(short.max()), osc=osc, period=period, lattice=period * d / record["l0"], l0=record["l0"], d=d)
 
 
 def main():
@@ -60,12 +84,33 @@ def main():
         cases.sort(key=lambda c: (sorted(c[1]["grid"].items()), c[1]["end"]))
         print(f"# {study} ({folder}); forces in rho g d^2")
         print(f"{'case':12s} {'grid point':32s} {'commit':7s} {'before':>7s} {'noise':>7s} {'raw max':>8s} "
-              f"{'mean max':>8s} {'noise %':>7s} {'raw/mean':>8s} {'raw/short':>9s} {'short/mean':>10s}")
+              f"{'mean max':>8s} {'noise %':>7s} {'raw/mean':>8s} {'raw/short':>9s} {'short/mean':>10s} {'osc %':>6s} "
+              f"{'period':>6s} {'T c0/l0':>7s}")
         for case_id, n in cases:
             grid = ", ".join(f"{k} {v:g}" for k, v in n["grid"].items())
             print(f"{case_id:12s} {grid:32s} {n['commit']:7s} {n['before']:7.3f} {n['noise']:7.3f} {n['raw']:8.3f} "
                   f"{n['mean']:8.3f} {100 * n['noise'] / n['mean']:6.1f}% {n['raw'] / n['mean']:8.2f} "
-                  f"{n['raw'] / n['short']:9.3f} {n['short'] / n['mean']:10.3f}")
+                  f"{n['raw'] / n['short']:9.3f} {n['short'] / n['mean']:10.3f} {100 * n['osc'] / n['mean']:5.1f}% "
+                  f"{n['period']:6.3f} {n['lattice']:7.2f}")
+        print_period_fits(cases)
+
+
+def print_period_fits(cases):
+    """The oscillation's period against spacing, period ~ l0^k, for each grid point (the
+    spacing aside) that the study holds at three spacings or more, from each spacing's
+    latest run: k = 1 when the water passes the particle lattice, 0.5 for a period of
+    sqrt(l0 / g), 0 for one fixed by the flow."""
+    latest = {}
+    for _, n in cases:
+        key = tuple(sorted((k, v) for k, v in n["grid"].items() if k != "l0"))
+        latest.setdefault(key, {})[n["l0"]] = n  # cases come in order of their end: the last stays
+    for key, runs in latest.items():
+        if len(runs) >= 3:
+            l0 = np.array(sorted(runs))
+            k, _ = np.polyfit(np.log(l0), np.log([runs[s]["period"] for s in l0]), 1)
+            d = runs[l0[0]]["d"]
+            print(f"  {', '.join(f'{a} {v:g}' for a, v in key)}: period ~ l0^{k:.2f} over d/{d / l0.max():.0f} "
+                  f"to d/{d / l0.min():.0f} ({len(l0)} spacings)")
 
 
 if __name__ == "__main__":
