@@ -17,7 +17,10 @@ mass by it. With a sharp cut, a particle beside the tip saw a neighbour across t
 appear and vanish from one step to the next, and both faces' pressures jumped with it
 (``Numerics.tip_band``). Water passing under the tip crosses the curtain's plane, where
 the group of curtain particles it sees changes from the seaward one to the lee one; that
-hand-over is linear over ``crossing`` (``Numerics.tip_crossing``).
+hand-over is linear over ``crossing`` (``Numerics.tip_crossing``). Each group's dummies
+reach past the curtain's body into the other face's water; water under the tip, which sees
+that water, would count both, unless the dummies there are weighted as the body they stand
+for (``solid``, ``Numerics.curtain_dummies``).
 """
 import numba
 import numpy as np
@@ -37,14 +40,16 @@ def neighbour_table(n_rows):
 
 
 @numba.njit(cache=True, inline="always")
-def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band, crossing):
+def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band, crossing, solid):
     """How much particles a and b see of each other, 0 to 1 (0: not at all). ``s`` is 0, or
     the side (-1 seaward, +1 lee) of a curtain particle group; a group is seen only from
     its own side of the curtain (handed over linearly across the curtain's plane over the
     width ``crossing``, which only water passing under the tip reaches), and two others
     not through the curtain (it reaches above any run-up), except within ``band`` above
     its tip, through which the weight falls linearly from 1 to 0 (a sharp cut at the tip
-    when band = 0)."""
+    when band = 0). A group's particle farther than ``solid`` from the plane (a dummy
+    outside the curtain's body, in the other face's water) is also weighted by
+    ``_behind_curtain``; ``solid`` = inf sees every dummy (``Numerics.curtain_dummies``)."""
     if sa == 0 and sb == 0:
         if (xa - curtain_x) * (xb - curtain_x) >= 0.0:
             return 1.0
@@ -57,8 +62,33 @@ def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band, crossing):
     if sa != 0 and sb != 0:
         return 1.0 if sa == sb else 0.0
     if sa == 0:
-        return _group_share((xa - curtain_x) * sb, crossing)
-    return _group_share((xb - curtain_x) * sa, crossing)
+        return (_group_share((xa - curtain_x) * sb, crossing)
+                * _behind_curtain(xa, ya, xb, yb, curtain_x, curtain_tip, band, solid))
+    return (_group_share((xb - curtain_x) * sa, crossing)
+            * _behind_curtain(xb, yb, xa, ya, curtain_x, curtain_tip, band, solid))
+
+
+@numba.njit(cache=True, inline="always")
+def _behind_curtain(xf, yf, xw, yw, curtain_x, curtain_tip, band, solid):
+    """How much a curtain particle at (xw, yw) stands for the curtain's body as seen from
+    fluid particle f: 1 inside the body (within ``solid`` of the plane: the wall
+    particles and each group's first dummy column); a dummy outside it lies where the other
+    face's water is, and stands for the body only where the body is between the two: 0 on
+    f's own side of the plane, and across it by the height above the tip at which the line
+    f-w crosses the plane, 0 below the tip rising to 1 at tip + ``band``: the complement of
+    the weight of the water across the plane (``pair_weight``), so that the water under
+    and beside the tip counts the other face's water or the dummies in its place, never
+    both."""
+    if abs(xw - curtain_x) < solid:
+        return 1.0
+    if (xf - curtain_x) * (xw - curtain_x) >= 0.0:
+        return 0.0
+    above = yf + (yw - yf) * (curtain_x - xf) / (xw - xf) - curtain_tip
+    if above <= 0.0:
+        return 0.0
+    if above >= band:
+        return 1.0
+    return above / band
 
 
 @numba.njit(cache=True, inline="always")
@@ -79,7 +109,8 @@ def row_weight(weight, a, k, weighted):
 
 
 @threaded(parallel=True)
-def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossing, radius, table, weight):
+def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossing, radius, table, weight,
+                     solid=np.inf):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
     wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``; the
     last column of ``weight`` (one wider than ``table``) is 1 where a's row holds a weight
@@ -131,7 +162,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
                 b = order[j]
                 if b == a:
                     continue
-                w = pair_weight(xa, ya, side[a], xo[j], yo[j], side[b], curtain_x, curtain_tip, band, crossing)
+                w = pair_weight(xa, ya, side[a], xo[j], yo[j], side[b], curtain_x, curtain_tip, band, crossing, solid)
                 if w > 0.0:
                     if k == max_nb:
                         overflow[a] = True

@@ -202,6 +202,16 @@ class Numerics:
                   step-to-step noise of the net force 0.041 -> 0.021 rho g d^2 (5.8% ->
                   3.2% of its tau/4 running-mean peak), raw peak over running-mean peak
                   1.30 -> 1.17, with 1 (``benchmarks/face_loads.py``)
+    curtain_dummies  "all": water on a curtain's face sees every dummy of its face's group,
+                  as a wall's; "behind": a dummy outside the curtain's body (which is two
+                  wall particles thick) counts only where the body lies between it and the
+                  water particle looking at it (``neighbours.pair_weight``), the complement
+                  of the other face's water through ``tip_band``. The dummies reach into the
+                  other face's water, which the water under the tip also sees: with "all"
+                  still water's summation density under a d_immer/d = 0.75 curtain's tip
+                  is up to 2.8% above rho0 on its initial lattice (mean 0.9% within 2 l0 of
+                  the tip; beside the faces up to 0.4%), with "behind" rho0 to 1e-4
+                  (README "The water under the tip counted twice")
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
     surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
                   relaxes to the linear fit of its neighbours' (0 = off, the paper).
@@ -257,6 +267,7 @@ class Numerics:
     shifting: float = 0.2
     tip_band: float = 2.0
     tip_crossing: float = 1.0
+    curtain_dummies: str = "all"
     dummy_layers: int = 3
     surface_filter: float = 2.0
     rate_courant: float = 0.1
@@ -323,6 +334,9 @@ class Numerics:
         if not 0.0 <= self.tip_crossing <= 1.5:
             _fail("numerics.tip_crossing", self.tip_crossing,
                   "must lie in [0, 1.5] (in l0: water beside the faces keeps about l0 from the plane)")
+        if self.curtain_dummies not in ("all", "behind"):
+            _fail("numerics.curtain_dummies", self.curtain_dummies,
+                  'must be "all" (every dummy of a face seen from its water) or "behind" (only behind the curtain)')
         if not self.surface_filter >= 0.0:
             _fail("numerics.surface_filter", self.surface_filter, "must be >= 0 (0 = off; in sqrt(l0/g))")
         if not 0.0 <= self.wall_jump <= 1.0:

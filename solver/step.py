@@ -67,6 +67,8 @@ class ISPHState:
         self.num = numerics
         self.l0 = l0
         self.h = numerics.h_over_l0 * l0
+        # a curtain's body: its wall particles lie l0/2 either side of its plane
+        self.solid = l0 if numerics.curtain_dummies == "behind" else np.inf
         self.kernel = numerics.kernel_kind
         n = particles.size
         self.x, self.y = particles.x.copy(), particles.y.copy()
@@ -130,7 +132,7 @@ class ISPHState:
         parts = self.p_
         self.count, ok = build_neighbours(x, y, self.side, self.na, parts.curtain_x, parts.curtain_tip,
                                           self.num.tip_band * self.l0, self.num.tip_crossing * self.l0, 2.0 * self.h,
-                                          self.table, self.weight)
+                                          self.table, self.weight, self.solid)
         if not ok:
             raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
         self.fresh_table = False

@@ -7,6 +7,7 @@ import numpy as np
 import solver
 from solver.neighbours import build_neighbours, neighbour_table
 from solver.particles import build_particles
+from solver.step import ISPHState
 
 D = 0.2
 
@@ -100,3 +101,30 @@ def test_water_under_the_tip_hands_over_from_one_face_to_the_other_across_the_pl
     for (a, b), w in switched.items():
         if a in under and p.side[b] != 0:
             assert w == 1.0 and (x[a] - p.curtain_x) * p.side[b] > 0
+
+
+def test_water_under_the_tip_counts_the_curtains_body_once():
+    """Each face's dummies reach past the curtain's body into the other face's water, which
+    the water under the tip sees too: with ``curtain_dummies = "all"`` that water's
+    summation density counts both (up to 2.8% above rho0 on still water's initial lattice
+    at d_immer/d = 0.75, draft); with "behind" a dummy outside the body counts only where
+    the body stands between it and the particle, and the lattice reads rho0 there as in
+    the bulk."""
+    def densities(setting):
+        scene = solver.Scene(depth=D, wave=None, structure=solver.Curtain(x=1.0, immersion=0.75), length=2.0,
+                             fidelity="draft", numerics=solver.Numerics(curtain_dummies=setting))
+        p = build_particles(scene)
+        state = ISPHState(p, scene.numerics, scene.spacing)
+        state.advance(1e-9)  # one step that moves nothing: the summation density of the lattice
+        l0, nf = scene.spacing, p.n_fluid
+        x, y = state.x[:nf], state.y[:nf]  # the step sorted the fluid particles
+        near = (np.abs(x - p.curtain_x) < 2.5 * l0) & (np.abs(y - p.curtain_tip) < 3 * l0)
+        bulk = (np.abs(x - p.curtain_x) > 8 * l0) & (y > 3 * l0) & (y < D - 4 * l0)
+        assert near.sum() >= 10
+        return state.rho[:nf][near] / 1000.0, state.rho[:nf][bulk] / 1000.0
+
+    near, bulk = densities("behind")
+    np.testing.assert_allclose(bulk, 1.0, atol=1e-4)
+    np.testing.assert_allclose(near, 1.0, atol=2e-4)
+    near, _ = densities("all")
+    assert near.max() > 1.02 and near.mean() > 1.003

@@ -36,6 +36,9 @@ def test_case_ids_are_stable_and_float_normalised():
     ('wall', 'tip_crossing = 0.5', False),      # a curtain-only setting: no curtain, same case
     ('curtain', 'tip_crossing = 0.5', True),
     ('wall', 'surface_ramp = 0.001', True),
+    ('wall', 'curtain_dummies = "behind"', False),
+    ('curtain', 'curtain_dummies = "behind"', True),
+    ('curtain', 'curtain_dummies = "all"', False),   # the default: kept curtain runs keep their ids
 ])
 def test_a_case_id_moves_with_the_settings_that_act_on_its_scene(tmp_path, scene, setting, moves):
     ids = []

@@ -62,11 +62,11 @@ NUMERIC_KEYS = {f.name: f.type for f in fields(solver.Numerics)}
 # away from its default, so that the kept runs keep their ids (rate_courant's default
 # changes nothing at C >= 0.1, where they ran; a kept run at a smaller C ran the old scheme,
 # as its record's commit says)
-LATE_NUMERICS = ("rate_courant", "kernel", "wall_jump")
+LATE_NUMERICS = ("rate_courant", "kernel", "wall_jump", "curtain_dummies")
 # ... and curtain settings added after runs were kept, which do nothing without a curtain:
 # left out of the ids of the other scenes (a curtain case's id carries them, so runs of
 # the scheme before them are not taken for runs of it)
-CURTAIN_NUMERICS = ("tip_crossing",)
+CURTAIN_NUMERICS = ("tip_crossing", "curtain_dummies")
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float,
               "after_arrival": float}
 # tau a wall run lasts past the crest's arrival at the wall, unless [study] after_arrival
