@@ -210,8 +210,12 @@ class Numerics:
                   other face's water, which the water under the tip also sees: with "all"
                   still water's summation density under a d_immer/d = 0.75 curtain's tip
                   is up to 2.8% above rho0 on its initial lattice (mean 0.9% within 2 l0 of
-                  the tip; beside the faces up to 0.4%), with "behind" rho0 to 1e-4
-                  (README "The water under the tip counted twice")
+                  the tip; beside the faces up to 0.4%), with "behind" rho0 to 1e-4.
+                  Default "all": eps 0.3, d_immer/d 0.75, F_max at d/12, d/20, d/40 0.340,
+                  0.274, 0.277 rho g d^2 with it, 0.237, 0.240, 0.260 with "behind" (Kt
+                  0.473, 0.538, 0.590 against 0.491, 0.549, 0.595): at d/20 the double count
+                  offsets part of what the spacing takes off the force (README "The water
+                  under the tip counted twice")
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
     surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
                   relaxes to the linear fit of its neighbours' (0 = off, the paper).
