@@ -70,7 +70,8 @@ def case_numbers(path: Path) -> dict:
     osc, period = oscillation(t, f, tau)
     return dict(grid=record["grid_point"], commit=record["provenance"]["git"]["commit"][:7], end=record["end"],
                 before=float(np.std(f[quiet])), noise=float(noise), raw=float(f.max()), mean=float(mean.max()),
-                short=float(short.max()), osc=osc, period=period, lattice=period * d / record["l0"], l0=record["l0"], d=d)
+                short=float(short.max()), osc=osc, period=period, lattice=period * d / record["l0"],
+                l0=record["l0"], d=d)
 
 
 def main():
