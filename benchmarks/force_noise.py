@@ -88,12 +88,17 @@ def main():
               f"{'mean max':>8s} {'noise %':>7s} {'raw/mean':>8s} {'raw/short':>9s} {'short/mean':>10s} {'osc %':>6s} "
               f"{'period':>6s} {'T c0/l0':>7s}")
         for case_id, n in cases:
-            grid = ", ".join(f"{k} {v:g}" for k, v in n["grid"].items())
+            grid = label(n["grid"].items())
             print(f"{case_id:12s} {grid:32s} {n['commit']:7s} {n['before']:7.3f} {n['noise']:7.3f} {n['raw']:8.3f} "
                   f"{n['mean']:8.3f} {100 * n['noise'] / n['mean']:6.1f}% {n['raw'] / n['mean']:8.2f} "
                   f"{n['raw'] / n['short']:9.3f} {n['short'] / n['mean']:10.3f} {100 * n['osc'] / n['mean']:5.1f}% "
                   f"{n['period']:6.3f} {n['lattice']:7.2f}")
         print_period_fits(cases)
+
+
+def label(grid_items) -> str:
+    """A grid point's values as 'key value, ...' (numbers as %g, settings as written)."""
+    return ", ".join(f"{k} {v:g}" if isinstance(v, (int, float)) else f"{k} {v}" for k, v in grid_items)
 
 
 def print_period_fits(cases):
@@ -110,7 +115,7 @@ def print_period_fits(cases):
             l0 = np.array(sorted(runs))
             k, _ = np.polyfit(np.log(l0), np.log([runs[s]["period"] for s in l0]), 1)
             d = runs[l0[0]]["d"]
-            print(f"  {', '.join(f'{a} {v:g}' for a, v in key)}: period ~ l0^{k:.2f} over d/{d / l0.max():.0f} "
+            print(f"  {label(key)}: period ~ l0^{k:.2f} over d/{d / l0.max():.0f} "
                   f"to d/{d / l0.min():.0f} ({len(l0)} spacings)")
 
 
