@@ -70,8 +70,7 @@ def case_numbers(path: Path) -> dict:
     osc, period = oscillation(t, f, tau)
     return dict(grid=record["grid_point"], commit=record["provenance"]["git"]["commit"][:7], end=record["end"],
                 before=float(np.std(f[quiet])), noise=float(noise), raw=float(f.max()), mean=float(mean.max()),
-                short=float(short.max()), osc=osc, period=period, lattice=period * d / record["l0"],
-                l0=record["l0"], d=d)
+                short=float(short.max()), osc=osc, period=period, l0=record["l0"], d=d)
 
 
 def main():
@@ -92,7 +91,7 @@ def main():
             print(f"{case_id:12s} {grid:32s} {n['commit']:7s} {n['before']:7.3f} {n['noise']:7.3f} {n['raw']:8.3f} "
                   f"{n['mean']:8.3f} {100 * n['noise'] / n['mean']:6.1f}% {n['raw'] / n['mean']:8.2f} "
                   f"{n['raw'] / n['short']:9.3f} {n['short'] / n['mean']:10.3f} {100 * n['osc'] / n['mean']:5.1f}% "
-                  f"{n['period']:6.3f} {n['lattice']:7.2f}")
+                  f"{n['period']:6.3f} {n['period'] * n['d'] / n['l0']:7.2f}")
         print_period_fits(cases)
 
 

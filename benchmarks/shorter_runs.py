@@ -26,13 +26,13 @@ from types import SimpleNamespace
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from solver.waves import exact_solitary_wave  # noqa: E402
 from workbench import store  # noqa: E402
 from workbench.cli import _stored_study  # noqa: E402
 from workbench.runner import structure_metrics  # noqa: E402
+from workbench.study import CURTAIN_PAD, WALL_AFTER_ARRIVAL, default_duration  # noqa: E402
 
-CURTAIN_PADS = (0.35, 0.25, 0.15, 0.05, 0.0)  # of the wave's passing time; 0.35 is the study's
-WALL_PADS = (15.0, 10.0, 8.0, 6.0, 4.0, 3.0)  # tau after the crest's arrival; 15 is the study's
+CURTAIN_PADS = (CURTAIN_PAD, 0.25, 0.15, 0.05, 0.0)  # of the wave's passing time; the first is the study's
+WALL_PADS = (WALL_AFTER_ARRIVAL, 10.0, 8.0, 6.0, 4.0, 3.0)  # tau after the crest's arrival; the first is the study's
 SKIP = {"energy_loss", "energy_rise", "volume_change"}
 
 
@@ -56,18 +56,13 @@ def main():
         for case in study.cases:
             if store.case_status(root, study.name, case.case_id) != "done":
                 continue
-            scene = case.scene()
+            scene, gauges = case.scene(), case.values["gauges"]
             ds = store.open_result(store.case_dir(root, study.name, case.case_id) / "result.nc")
-            d, g = scene.depth, scene.numerics.gravity
-            c = exact_solitary_wave(scene.wave.epsilon).froude * np.sqrt(g * d)
-            tau = np.sqrt(d / g)
             if name == "curtain_sweep":
-                width = 2.0 * scene.tail / c
-                base = case.duration - 0.35 * width
-                ends = {pad: base + pad * width for pad in pads}
+                ends = {pad: default_duration("curtain", scene, gauges, pad=pad) for pad in pads}
             else:
-                base = (scene.flume_length - scene.crest_x) / c  # the crest's arrival at the wall
-                ends = {pad: base + pad * tau for pad in pads if base + pad * tau <= case.duration + 1e-9}
+                ends = {pad: default_duration("wall", scene, gauges, after_arrival=pad) for pad in pads}
+                ends = {pad: end for pad, end in ends.items() if end <= case.duration + 1e-9}
             full, n_full = cut_series(ds, max(ends.values()))
             reference, _ = structure_metrics(case, scene, full)
             for pad in ends:

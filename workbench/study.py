@@ -73,6 +73,9 @@ STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "d
 # says otherwise (``benchmarks/shorter_runs.py``: every wall metric of the paper runs the
 # same from 6 tau on; the report's Fig 3 draws 6 tau past the maximum run-up)
 WALL_AFTER_ARRIVAL = 15.0
+# the share of the time the whole wave takes to pass a gauge that a curtain run lasts past
+# the later of the reflected and transmitted crests' passages (``default_duration``)
+CURTAIN_PAD = 0.35
 SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
 # (particles per depth d/l0, us per particle-step) of whole runs on one thread each, two
@@ -228,9 +231,11 @@ def build_scene(kind: str, values: dict, with_gauges: bool = True) -> solver.Sce
     )
 
 
-def default_duration(kind: str, scene: solver.Scene, gauges, after_arrival: float = WALL_AFTER_ARRIVAL) -> float:
+def default_duration(kind: str, scene: solver.Scene, gauges, after_arrival: float = WALL_AFTER_ARRIVAL,
+                     pad: float = CURTAIN_PAD) -> float:
     """Seconds until the waves the analysis needs have passed their gauges (a wall's crest
-    ``after_arrival`` tau past its arrival at the wall)."""
+    ``after_arrival`` tau past its arrival at the wall; a curtain's last crest ``pad`` of
+    the wave's passing time past its gauge)."""
     d, g = scene.depth, scene.numerics.gravity
     c = exact_solitary_wave(scene.wave.epsilon).froude * np.sqrt(g * d)
     tau = np.sqrt(d / g)
@@ -241,7 +246,7 @@ def default_duration(kind: str, scene: solver.Scene, gauges, after_arrival: floa
         x_c = scene.curtain_x
         reflected = (2 * x_c - scene.crest_x - gauges[1]) / c
         transmitted = (gauges[-1] - scene.crest_x) / c
-        return max(reflected, transmitted) + 0.35 * width
+        return max(reflected, transmitted) + pad * width
     return (max(gauges) - scene.crest_x) / c + 0.25 * width
 
 
