@@ -35,25 +35,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from workbench.analysis import running_mean
+from workbench.analysis import force_oscillation, running_mean
 
 RHO, G = 1000.0, 9.81
-
-
-def oscillation(t, f, tau):
-    """(rms, period) of the record's oscillation at periods of tau/20 to tau over the 4 tau
-    about its tau/4 running mean's maximum: the record less its tau-wide running mean,
-    resampled evenly, Hann-windowed; the period is the inverse of the spectrum's centroid
-    frequency over that band."""
-    peak = t[np.argmax(running_mean(t, f, 0.25 * tau))]
-    inside = np.abs(t - peak) < 2.0 * tau
-    even = np.linspace(t[inside][0], t[inside][-1], 2048)
-    wobble = np.interp(even, t, f - running_mean(t, f, tau))
-    wobble -= wobble.mean()
-    power = np.abs(np.fft.rfft(wobble * np.hanning(even.size))) ** 2
-    freq = np.fft.rfftfreq(even.size, (even[1] - even[0]) / tau)
-    band = (freq >= 1.0) & (freq <= 20.0)
-    return float(np.std(wobble)), float(power[band].sum() / (power[band] * freq[band]).sum())
 
 
 def case_numbers(path: Path) -> dict:
@@ -67,7 +51,8 @@ def case_numbers(path: Path) -> dict:
     mean = running_mean(t, f, 0.25 * tau)
     short = running_mean(t, f, 0.05 * tau)
     noise = np.std(np.diff(f)) / np.sqrt(2)
-    osc, period = oscillation(t, f, tau)
+    osc, period = force_oscillation(t, f, tau)
+    period /= tau
     return dict(grid=record["grid_point"], commit=record["provenance"]["git"]["commit"][:7], end=record["end"],
                 before=float(np.std(f[quiet])), noise=float(noise), raw=float(f.max()), mean=float(mean.max()),
                 short=float(short.max()), osc=osc, period=period, l0=record["l0"], d=d)

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from workbench.analysis import (RecordTooShort, case_metrics, celerity, coefficients, crest, force_peaks,
-                                long_wave_speed, wall_metrics)
+from workbench.analysis import (RecordTooShort, case_metrics, celerity, coefficients, crest, force_oscillation,
+                                force_peaks, long_wave_speed, wall_metrics)
 
 D = 0.2
 G = 9.81
@@ -153,6 +153,22 @@ def test_force_single_and_double_peaks():
     # a record that starts on a settling still-water load: the start is no peak of the wave
     settling = 0.5 + 0.05 * np.exp(-t / 0.05) + 0.3 * np.exp(-((t - 1) / 0.1) ** 2)
     assert [round(tp, 2) for tp, _ in force_peaks(t, settling, prominence=0.02)] == [1.0]
+
+
+def test_force_oscillation_reads_the_wobble_on_the_peak_and_not_the_peak():
+    """A load peak 3 tau wide (a solitary wave's load lasts ~10 tau) with an oscillation of
+    period tau/6 riding on it (the curtain's lattice-rate one), on an uneven time grid: the
+    rms is the sinusoid's amplitude over sqrt 2 and the period its own; the peak alone
+    reads a fourteenth of that, and an oscillation slower than tau is mostly not counted."""
+    tau = np.sqrt(D / G)
+    t = np.cumsum(np.r_[0.0, np.full(3999, 0.002) * (1 + 0.3 * np.sin(np.arange(3999)))])
+    load = 400.0 * np.exp(-((t - 4.0) / (3.0 * tau)) ** 2)
+    rms, period = force_oscillation(t, load + 20.0 * np.sin(2.0 * np.pi * t / (tau / 6.0)), tau)
+    assert rms == pytest.approx(20.0 / np.sqrt(2.0), rel=0.05)
+    assert period == pytest.approx(tau / 6.0, rel=0.05)
+    assert force_oscillation(t, load, tau)[0] < 0.1 * rms
+    assert force_oscillation(t, load + 20.0 * np.sin(2.0 * np.pi * t / (4.0 * tau)), tau)[0] < 0.2 * rms
+    assert np.isnan(force_oscillation(t[:10], load[:10], tau)[0])
 
 
 def test_running_mean_removes_step_noise_and_keeps_the_signal():

@@ -22,8 +22,9 @@ GRAVITY = 9.81
 # 3: the wall's incident celerity from the crest's start to the gauge 6 d before the wall
 #    (``celerity_from_start``), not between that gauge and the one 3 d before the wall;
 # 4: a crest the gauge line places at the wall at no sample but the run-up maximum's has no
-#    attachment, detachment or residence time (NaN; they were that one sample's, 0 apart).
-VERSION = 4
+#    attachment, detachment or residence time (NaN; they were that one sample's, 0 apart);
+# 5: the force's oscillation about its running mean and its period (``force_oscillation``).
+VERSION = 5
 
 
 class RecordTooShort(ValueError):
@@ -232,6 +233,32 @@ def running_mean(time, values, window: float):
     return np.where(span > 0, (a_hi - a_lo) / np.where(span > 0, span, 1.0), v)
 
 
+def force_oscillation(time, force, tau: float) -> tuple[float, float]:
+    """(rms N/m, period s) of a force record's oscillation at periods of tau/20 to tau over
+    the 4 tau about its tau/4 running mean's maximum: the record less its tau-wide running
+    mean, resampled evenly, Hann-windowed for the spectrum; the period is the inverse of
+    the spectrum's centroid frequency over that band. It is what lifts the raw peak above
+    ``force_max`` (the tau/4 running mean's): on a curtain the water passing the particle
+    lattice under the tip drives one at a period of ~3 l0/sqrt(g d), 7-15% of the peak in
+    the paper runs (README "The oscillation is the curtain's"). A smooth peak reads some of
+    its own curvature: a Gaussian load 3 tau wide alone reads 0.3% of its height, 2 tau wide
+    0.9% (the paper runs' wall loads 0.0-0.5%). NaN where the 4 tau hold fewer than 16
+    samples."""
+    time = np.asarray(time, float)
+    f = np.nan_to_num(np.asarray(force, float))
+    peak = time[np.argmax(running_mean(time, f, 0.25 * tau))]
+    inside = np.abs(time - peak) < 2.0 * tau
+    if np.count_nonzero(inside) < 16:
+        return np.nan, np.nan
+    even = np.linspace(time[inside][0], time[inside][-1], 2048)
+    wobble = np.interp(even, time, f - running_mean(time, f, tau))
+    wobble -= wobble.mean()
+    power = np.abs(np.fft.rfft(wobble * np.hanning(even.size))) ** 2
+    freq = np.fft.rfftfreq(even.size, even[1] - even[0])
+    band = (freq >= 1.0 / tau) & (freq <= 20.0 / tau)
+    return float(np.std(wobble)), float(power[band].sum() / (power[band] * freq[band]).sum())
+
+
 def force_peaks(time, force, prominence: float = 0.05) -> list[tuple[float, float]]:
     """Maxima (time s, force N/m) of a force record, each standing out by at least
     ``prominence`` times the record's maximum (the paper's single/double peaks, Figs 3, 7, 8).
@@ -275,7 +302,9 @@ def case_metrics(kind: str, time, gauge_x, eta, force, runup, depth: float, stru
         out["celerity"] = celerity(time, eta[first], eta[last], gx[first], gx[last])
         out["amplitude_ratio"] = h1 / h0
         return out
-    force = running_mean(time, force, 0.25 * np.sqrt(depth / GRAVITY))
+    tau = np.sqrt(depth / GRAVITY)
+    out["force_oscillation"], out["force_oscillation_period"] = force_oscillation(time, force, tau)
+    force = running_mean(time, force, 0.25 * tau)
     peaks = force_peaks(time, force, prominence=0.2)
     i = int(np.nanargmax(force))
     out["force_max"] = float(force[i])

@@ -60,6 +60,9 @@ METRIC_ATTRS = {
     "force_max": ("N m-1", "maximum horizontal force per unit width on the structure (running mean over tau/4)"),
     "t_force_max": ("s", "time of the maximum force"),
     "force_peaks": ("1", "number of force maxima standing out by 20% of the maximum (running mean over tau/4)"),
+    "force_oscillation": ("N m-1", "rms of the force's oscillation about its tau-wide running mean over the 4 tau "
+                                   "about its maximum (periods tau/20 to tau): what lifts the raw peak above force_max"),
+    "force_oscillation_period": ("s", "period of that oscillation (its spectrum's centroid frequency, inverted)"),
     "celerity": ("m s-1", "celerity of the incident crest between gauges"),
     "celerity_transmitted": ("m s-1", "celerity of the transmitted crest"),
     "celerity_long_wave": ("m s-1", "sqrt(g (d + H_i)), the reference for the incident celerity (paper Fig 5)"),

@@ -14,8 +14,10 @@ from .study import Study
 # key metrics by scene kind: (column, metric, scale) with scale "d" (divide by depth),
 # "F" (by rho g d^2) or "1"
 KEY_METRICS = {
-    "curtain": [("Kt", "Kt", "1"), ("Kr", "Kr", "1"), ("Kd", "Kd", "1"), ("F_max/(rho g d^2)", "force_max", "F")],
-    "wall": [("runup/d", "runup_max", "d"), ("F_max/(rho g d^2)", "force_max", "F"), ("peaks", "force_peaks", "1")],
+    "curtain": [("Kt", "Kt", "1"), ("Kr", "Kr", "1"), ("Kd", "Kd", "1"), ("F_max/(rho g d^2)", "force_max", "F"),
+                ("F_osc/(rho g d^2)", "force_oscillation", "F")],
+    "wall": [("runup/d", "runup_max", "d"), ("F_max/(rho g d^2)", "force_max", "F"), ("peaks", "force_peaks", "1"),
+             ("F_osc/(rho g d^2)", "force_oscillation", "F")],
     "flume": [("celerity m/s", "celerity", "1"), ("crest ratio", "amplitude_ratio", "1")],
 }
 
