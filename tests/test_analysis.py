@@ -159,7 +159,7 @@ def test_force_oscillation_reads_the_wobble_on_the_peak_and_not_the_peak():
     """A load peak 3 tau wide (a solitary wave's load lasts ~10 tau) with an oscillation of
     period tau/6 riding on it (the curtain's lattice-rate one), on an uneven time grid: the
     rms is the sinusoid's amplitude over sqrt 2 and the period its own; the peak alone
-    reads a fourteenth of that, and an oscillation slower than tau is mostly not counted."""
+    reads under a tenth of that, and an oscillation slower than tau is mostly not counted."""
     tau = np.sqrt(D / G)
     t = np.cumsum(np.r_[0.0, np.full(3999, 0.002) * (1 + 0.3 * np.sin(np.arange(3999)))])
     load = 400.0 * np.exp(-((t - 4.0) / (3.0 * tau)) ** 2)

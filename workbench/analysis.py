@@ -242,8 +242,8 @@ def force_oscillation(time, force, tau: float) -> tuple[float, float]:
     lattice under the tip drives one at a period of ~3 l0/sqrt(g d), 7-15% of the peak in
     the paper runs (README "The oscillation is the curtain's"). A smooth peak reads some of
     its own curvature: a Gaussian load 3 tau wide alone reads 0.3% of its height, 2 tau wide
-    0.9% (the paper runs' wall loads 0.0-0.5%). NaN where the 4 tau hold fewer than 16
-    samples."""
+    0.9% (the paper runs' wall loads read 0.0-0.5% up to eps = 0.4). NaN where the 4 tau
+    hold fewer than 16 samples."""
     time = np.asarray(time, float)
     f = np.nan_to_num(np.asarray(force, float))
     peak = time[np.argmax(running_mean(time, f, 0.25 * tau))]
