@@ -7,9 +7,14 @@ Runs the paper's curtain scene (d = 0.2 m, 10 m flume, curtain at 4 m) at l0 = d
 and, every step from ``start`` to ``end`` seconds, sums each face's wall pressures (the
 stored force, ``probes.face_force``). Prints, in rho g d^2, the step-to-step noise (std of
 successive differences / sqrt 2) of the seaward and lee loads and of the net force, the
-net force's raw maximum and tau/4 running-mean maximum and their ratio. ``key=value`` pairs
-change ``solver.Numerics`` (e.g. ``tip_crossing=0 surface_ramp=0``: the switches at the tip
-and at the free surface that the defaults replaced). About a minute at draft.
+net force's raw maximum and tau/4 running-mean maximum and their ratio, and its
+lattice-rate oscillation: the rms of the net force less its tau-wide running mean, smoothed
+over tau/20 (the knob screen's measure, README "The oscillation is the curtain's"), and
+that rms over the running-mean maximum. ``key=value`` pairs change ``solver.Numerics``
+(e.g. ``tip_crossing=0 surface_ramp=0``: the switches at the tip and at the free surface
+that the defaults replaced). A scratch change of the solver is tried by running this with
+``PYTHONPATH`` on a worktree that holds it (``benchmarks/results/oscillation_tries/``).
+About a minute at draft.
 """
 from __future__ import annotations
 
@@ -69,7 +74,9 @@ def main():
     unit = RHO * G * D * D
     sea, lee = sea / unit, lee / unit
     net = sea - lee
-    mean = running_mean(t, net, 0.25 * np.sqrt(D / G))
+    tau = np.sqrt(D / G)
+    mean = running_mean(t, net, 0.25 * tau)
+    wobble = running_mean(t, net - running_mean(t, net, tau), 0.05 * tau)
     print(f"curtain eps {args.epsilon:g}, d_immer/d {args.immersion:g}, l0 = d/{args.l0_fraction:g}, "
           f"t = {args.start:g}-{args.end:g} s, {t.size} steps, {' '.join(args.changes) or 'defaults'} "
           f"(forces in rho g d^2)")
@@ -77,6 +84,8 @@ def main():
           f"({100 * noise(net) / mean.max():.1f}% of the running-mean maximum)")
     print(f"net force: raw maximum {net.max():.3f}, tau/4 running-mean maximum {mean.max():.3f}, "
           f"raw/mean {net.max() / mean.max():.2f}")
+    print(f"oscillation about the tau-wide running mean (smoothed over tau/20): rms {wobble.std():.4f}, "
+          f"{wobble.std() / mean.max():.4f} of the running-mean maximum")
 
 
 if __name__ == "__main__":

@@ -53,7 +53,7 @@ def pair_weight(xa, ya, sa, xb, yb, sb, curtain_x, curtain_tip, band, crossing, 
     if sa == 0 and sb == 0:
         if (xa - curtain_x) * (xb - curtain_x) >= 0.0:
             return 1.0
-        above = ya + (yb - ya) * (curtain_x - xa) / (xb - xa) - curtain_tip
+        above = _above_tip(xa, ya, xb, yb, curtain_x, curtain_tip)
         if above < 0.0:
             return 1.0
         if above >= band:
@@ -83,12 +83,19 @@ def _behind_curtain(xf, yf, xw, yw, curtain_x, curtain_tip, band, solid):
         return 1.0
     if (xf - curtain_x) * (xw - curtain_x) >= 0.0:
         return 0.0
-    above = yf + (yw - yf) * (curtain_x - xf) / (xw - xf) - curtain_tip
+    above = _above_tip(xf, yf, xw, yw, curtain_x, curtain_tip)
     if above <= 0.0:
         return 0.0
     if above >= band:
         return 1.0
     return above / band
+
+
+@numba.njit(cache=True, inline="always")
+def _above_tip(xa, ya, xb, yb, curtain_x, curtain_tip):
+    """Height above the curtain's tip at which the line from a to b crosses its plane (a
+    and b on the plane's two sides)."""
+    return ya + (yb - ya) * (curtain_x - xa) / (xb - xa) - curtain_tip
 
 
 @numba.njit(cache=True, inline="always")
