@@ -1,5 +1,5 @@
 """How much disorder lifts the summation density, Eq. (12): the cause of the small waves'
-energy rise (trade issue #10; README "The energy budget now").
+energy rise (trade issue #10; docs/fidelity.md "The energy budget now").
 
     python benchmarks/density_bias.py
 

@@ -9,7 +9,7 @@ stored force, ``probes.face_force``). Prints, in rho g d^2, the step-to-step noi
 successive differences / sqrt 2) of the seaward and lee loads and of the net force, the
 net force's raw maximum and tau/4 running-mean maximum and their ratio, and its
 lattice-rate oscillation: the rms of the net force less its tau-wide running mean, smoothed
-over tau/20 (the knob screen's measure, README "The oscillation is the curtain's"), and
+over tau/20 (the knob screen's measure, docs/curtain_cases.md "The oscillation is the curtain's"), and
 that rms over the running-mean maximum. ``key=value`` pairs change ``solver.Numerics``
 (e.g. ``tip_crossing=0 surface_ramp=0``: the switches at the tip and at the free surface
 that the defaults replaced). A scratch change of the solver is tried by running this with

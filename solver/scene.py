@@ -17,7 +17,7 @@ from .waves import MAX_EPSILON, tail_distance
 # draft is d/12, not d/10: the coarsest spacing that puts a curtain's tip on the particle
 # lattice at every immersion of the paper (0.25, 0.5, 0.75 need d (1 - d_immer/d) a whole
 # number of l0); d/10 modelled 0.25 as 0.2 and 0.75 as 0.8, and Kt at 0.75 (eps 0.3) came
-# out 0.370 for another curtain where d/12 gives 0.448 for the one asked (README, fidelity)
+# out 0.370 for another curtain where d/12 gives 0.448 for the one asked (docs/fidelity.md)
 FIDELITY_DEPTH_FRACTION = {"draft": 1.0 / 12.0, "paper": 1.0 / 20.0, "fine": 1.0 / 40.0}
 MIN_PARTICLES_PER_DEPTH = 8
 MIN_GAP_PARTICLES = 2  # particles across the gap under a curtain's tip, at the least
@@ -52,7 +52,7 @@ class SolitaryWave:
     up within 1.1%, 2.5% and 0.7% of Su & Mirie at eps = 0.1, 0.3, 0.6 (2.9%, 2.7% and
     4.2% short with 1e-5), its force maxima within 0.7% of 1e-5's, with 34-42% fewer
     particles and 15-25% fewer steps (at eps 0.7, where d/20 does not resolve the jet, 15
-    points further off; README "Accuracy").
+    points further off; docs/accuracy.md).
     """
 
     epsilon: float
@@ -109,7 +109,7 @@ class Numerics:
                   0.3), energy rise <= 2.1% of the wave's at every eps (spline: 13-20% at
                   eps 0.05-0.1), but force maxima 4-9% higher at eps 0.4-0.6; both come
                   to ~1.52-1.53 rho g d^2 at eps 0.5 by d/40, the spline within 1.1% of it
-                  at d/20, Wendland 5.6% above (README "The kernel"); default: the spline
+                  at d/20, Wendland 5.6% above (docs/fidelity.md "The kernel"); default: the spline
     viscosity     laminar kinematic viscosity nu0 (m2 s-1), Eq. (2). Default 0: the paper's
                   1e-6 (water) moved Kt by 0.001, Kr by 0.003 and F_max by 0.000 rho g d^2
                   (curtain eps 0.3, d_immer/d 0.75, d/12) at these Reynolds numbers and its
@@ -214,8 +214,8 @@ class Numerics:
                   Default "all": eps 0.3, d_immer/d 0.75, F_max at d/12, d/20, d/40 0.340,
                   0.274, 0.277 rho g d^2 with it, 0.237, 0.240, 0.260 with "behind" (Kt
                   0.473, 0.538, 0.590 against 0.491, 0.549, 0.595): at d/20 the double count
-                  offsets part of what the spacing takes off the force (README "The water
-                  under the tip counted twice")
+                  offsets part of what the spacing takes off the force (docs/curtain_cases.md
+                  "The water under the tip counted twice")
     dummy_layers  layers of dummy particles behind each wall (paper: "several")
     surface_filter  time (in sqrt(l0/g)) over which a free-surface particle's velocity
                   relaxes to the linear fit of its neighbours' (0 = off, the paper).
@@ -247,7 +247,7 @@ class Numerics:
                   normal velocity each step, under ``rate_courant``'s scaling). It also
                   acts one and two spacings from a face, where a steep wave's jet
                   converges on the wall: wall eps 0.75, paper fidelity, d = 1 m, run-up
-                  1.63 d at 1, 1.93 d at 0.5 (Su & Mirie 2.10; README "Accuracy"). But at
+                  1.63 d at 1, 1.93 d at 0.5 (Su & Mirie 2.10; docs/accuracy.md). But at
                   0.5 still water's faces carry 0.952-0.981 of their hydrostatic thrust
                   (0.9995-1.0002 at 1) and the wall cases lose 0.18-0.79% of their volume
                   (0.08-0.14%). Default 1

@@ -240,7 +240,7 @@ def force_oscillation(time, force, tau: float) -> tuple[float, float]:
     the spectrum's centroid frequency over that band. It is what lifts the raw peak above
     ``force_max`` (the tau/4 running mean's): on a curtain the water passing the particle
     lattice under the tip drives one at a period of ~3 l0/sqrt(g d), 7-15% of the peak in
-    the paper runs (README "The oscillation is the curtain's"). A smooth peak reads some of
+    the paper runs (docs/curtain_cases.md "The oscillation is the curtain's"). A smooth peak reads some of
     its own curvature: a Gaussian load 3 tau wide alone reads 0.3% of its height, 2 tau wide
     0.9% (the paper runs' wall loads read 0.0-0.5% up to eps = 0.4). NaN where the 4 tau
     hold fewer than 16 samples."""
