@@ -40,6 +40,8 @@ class Particles:
     curtain_x: float     # x of the curtain's centre plane (inf when there is none)
     curtain_tip: float   # y of the curtain's lower edge (inf when there is none)
     spacing: float = 0.0  # l0
+    length: float = 0.0   # the flume's length (m), for the volume probe
+    depth: float = 0.0    # the still-water depth d (m)
 
     @property
     def curtain(self) -> np.ndarray:
@@ -178,4 +180,4 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
 
     return Particles(x=x, y=y, u=u, v=v, p=p, m=m, kind=kind, side=side, mirror=mirror, face=face, normal=normal,
                      n_fluid=nf, n_wall=nw, curtain_x=float(curtain_x), curtain_tip=float(curtain_tip),
-                     spacing=l0)
+                     spacing=l0, length=float(scene.flume_length), depth=float(scene.depth))

@@ -251,6 +251,18 @@ class Numerics:
                   0.5 still water's faces carry 0.952-0.981 of their hydrostatic thrust
                   (0.9995-1.0002 at 1) and the wall cases lose 0.18-0.79% of their volume
                   (0.08-0.14%). Default 1
+    volume_hold   how fast the PPE's density target follows the water's volume
+                  (``solver.volume_hold``: the target's excess over rho0 grows by this
+                  times the volume's relative excess over its value at 1 tau, every 20
+                  steps). The summation density of disordered water reads high, so
+                  without it the water swells as the wave passes (+0.03% at paper
+                  fidelity, eps = 0.3) and its energy rises 1.7-2.2% of the wave's above
+                  its start (the extremes' limit: 1%). Wall scene, d = 1 m, eps = 0.3,
+                  paper, the first 6 tau (``benchmarks/energy_rise.py``): the rise
+                  +2.21% of the wave's energy without the hold, +0.43% with it (volume
+                  within 0.012% of its start against +0.027%); at draft the potential
+                  energy's rise 2.2% against 0.25% (``tests/test_volume_hold.py``).
+                  0 = off (the paper); default 0.5
     """
 
     courant: float = 0.1
@@ -276,6 +288,7 @@ class Numerics:
     surface_filter: float = 2.0
     rate_courant: float = 0.1
     wall_jump: float = 1.0
+    volume_hold: float = 0.5
     gravity: float = 9.81
     rho0: float = 1000.0
 
@@ -290,12 +303,14 @@ class Numerics:
         gradient (14), wall particles in the PPE with dummies at the wall's pressure
         (4.1), P = 0 on particles 1% below rho0 (4.2), centred positions (8), water's
         laminar viscosity (2), no shifting, a sharp cut between the curtain's faces at its
-        tip, every step's corrections once per step, the PCG to a residual of 1e-5."""
+        tip, every step's corrections once per step, the PCG to a residual of 1e-5, no hold
+        on the volume."""
         base = dict(source="density", density_relaxation=1.0, viscosity=1.0e-6, ppe_tolerance=1.0e-5,
                     gradient="symmetric", walls="ppe",
                     surface_pressure="zero", surface_threshold=0.01, surface_anchor=0.01, surface_ramp=0.0,
                     position_update="centred", shifting=0.0,
-                    surface_filter=0.0, tip_band=0.0, tip_crossing=0.0, rate_courant=0.0)
+                    surface_filter=0.0, tip_band=0.0, tip_crossing=0.0, rate_courant=0.0,
+                    volume_hold=0.0)
         base.update(changes)
         return cls(**base)
 
@@ -345,6 +360,8 @@ class Numerics:
             _fail("numerics.surface_filter", self.surface_filter, "must be >= 0 (0 = off; in sqrt(l0/g))")
         if not 0.0 <= self.wall_jump <= 1.0:
             _fail("numerics.wall_jump", self.wall_jump, "must lie in [0, 1] (1: the whole u*.n each step)")
+        if not 0.0 <= self.volume_hold <= 1.0:
+            _fail("numerics.volume_hold", self.volume_hold, "must lie in [0, 1] (0: off; default 0.5)")
         if not self.rate_courant >= 0.0:
             _fail("numerics.rate_courant", self.rate_courant, "must be >= 0 (0: once per step; default 0.1)")
         if not 2 <= self.dummy_layers <= 6:

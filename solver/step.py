@@ -13,6 +13,7 @@ from .operators import (ANCHOR_RAMP, corrector, density_and_divergence, filter_s
 from .particles import DUMMY, FLUID, Particles
 from .pressure import assemble_ppe, coarse_aggregates, ppe_work, solve_pcg, surface_penalty
 from .scene import Numerics
+from .volume_hold import VolumeHold
 
 RESORT_EVERY = 20  # steps between cell-order sorts of the fluid particles
 DIRICHLET_DEGREE = 0.99  # a surface degree from which a particle is a Dirichlet node (its pull would be 99 D)
@@ -102,6 +103,8 @@ class ISPHState:
         self.surface_layer = SurfaceLayer(l0, self.h, float(self.m[self.nf]), numerics)
         self.wet = np.ones(n)
         self.ppe_work = None
+        self.time = 0.0  # s since the start
+        self.volume_hold = VolumeHold(particles, numerics, self.h)
 
     def time_step(self) -> float:
         """dt = C min(l0 / Vmax, l0^2 / nu0), Eqs (18)-(19), Vmax floored at sqrt(g l0)."""
@@ -142,6 +145,7 @@ class ISPHState:
         if self.steps % RESORT_EVERY == 0:
             self.sort_fluid()
             self.fresh_table = True
+        self.volume_hold.update(self.x, self.y, self.m, nf, self.time, self.steps)
         self.steps += 1
         paper_walls = num.walls == "ppe"
         # the per-step relaxations' strength at this step (``Numerics.rate_courant``)
@@ -190,7 +194,7 @@ class ISPHState:
                             self._surface_pressure(rho_a[pulled]))
         m_i, rho_i = self.m[interior], (self.rho_now if mixed else self.rho)[interior]
         relaxation = num.density_relaxation * (rate if mixed else 1.0)  # Eq. (10) itself is not a relaxation
-        rhs = relaxation * m_i * (rho_i - num.rho0) / (num.rho0 * dt * dt) + bc
+        rhs = relaxation * m_i * (rho_i - self.volume_hold.target) / (num.rho0 * dt * dt) + bc
         if mixed:
             rhs -= m_i * self.div[interior] / dt
         solution = np.ascontiguousarray(p[interior])
@@ -221,4 +225,5 @@ class ISPHState:
             wall_pressure(self.xs, self.ys, p, self.gx, self.gy, nf, walls, self.side, self.curtain, self.table,
                           self.count, self.weight, h, kern, num.rho0, self.wall_out)
             p[walls] = self.wall_out
+        self.time += dt
         return StepInfo(its, res, int(self.surface[:nf].sum()))

@@ -423,6 +423,27 @@ def test_a_saved_study_expands_to_the_cases_it_ran_after_a_numerics_default_move
     assert [c.case_id for c in _stored_study(ws, study.name, None).cases] == [c.case_id for c in study.cases]
 
 
+def test_a_study_saved_before_a_numerics_setting_existed_expands_to_the_cases_it_ran(tmp_path):
+    """A setting added with a default that changes results (``study.ADDED_NUMERICS``:
+    volume_hold) is in a case's id away from the value that gives the scheme before it, so
+    today's cases are new ones; a study saved before the setting existed resolves it to
+    that value, and its cases keep the ids they ran under."""
+    from workbench.study import ADDED_NUMERICS
+    ws = tmp_path / "ws"
+    study = load_study(str(flume_study(tmp_path, eps="[0.2, 0.3]")))
+    store.save_study(ws, study)
+    path = ws / study.name / "study.json"
+    saved = json.loads(path.read_text())
+    then = {k: v for k, v in saved["numerics_defaults"].items() if k not in ADDED_NUMERICS}
+    path.write_text(json.dumps(dict(saved, numerics_defaults=then)))
+    before = load_study(str(flume_study(tmp_path, name="before", extra="[numerics]\nvolume_hold = 0.0")))
+    assert set(c.case_id for c in before.cases).isdisjoint(c.case_id for c in study.cases)
+    stored = _stored_study(ws, study.name, None)
+    assert [c.case_id for c in stored.cases] == [c.case_id for c in before.cases]
+    assert all(c.scene().numerics.volume_hold == 0.0 for c in stored.cases)
+    assert all(c.scene().numerics.volume_hold == solver.Numerics().volume_hold > 0.0 for c in study.cases)
+
+
 def test_reanalyse_recomputes_stored_metrics_from_the_series_and_keeps_the_budget(tmp_path, capsys):
     """A stored metric from an older analysis (here: overwritten) is replaced by the one the
     stored series give; the budget metrics, which need series the result lacks, are kept;

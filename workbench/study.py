@@ -67,6 +67,11 @@ LATE_NUMERICS = ("rate_courant", "kernel", "wall_jump", "curtain_dummies")
 # left out of the ids of the other scenes (a curtain case's id carries them, so runs of
 # the scheme before them are not taken for runs of it)
 CURTAIN_NUMERICS = ("tip_crossing", "curtain_dummies")
+# ... and settings added with a default that changes results, by the value that gives the
+# scheme before them: that value is left out of a case's id (the runs kept before them keep
+# their ids, and a run of the new default gets an id of its own), and a study saved before
+# one existed resolves it so (it expands to the cases it ran)
+ADDED_NUMERICS = {"volume_hold": 0.0}
 STUDY_KEYS = {"name": str, "description": str, "scene": str, "fidelity": str, "duration": float,
               "after_arrival": float}
 # tau a wall run lasts past the crest's arrival at the wall, unless [study] after_arrival
@@ -461,7 +466,8 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
                              f"{', '.join(sorted(scene_keys))}")
         base[k] = _check_type(path, "scene", k, v, SCENE_KEYS[k])
     today = numerics_defaults()
-    defaults = {**today, **{k: v for k, v in (defaults or {}).items() if k in today}}
+    saved = {} if defaults is None else {**ADDED_NUMERICS, **defaults}
+    defaults = {**today, **{k: v for k, v in saved.items() if k in today}}
     pinned = {k: v for k, v in defaults.items() if v != today[k]}
     base.update(pinned)
     for k, v in doc.get("numerics", {}).items():
@@ -527,6 +533,7 @@ def parse_doc(doc: dict, text: str, path, fidelity: str | None = None, where: st
             kind, scene, values["gauges"], head.get("after_arrival", WALL_AFTER_ARRIVAL))
         numerics = {f.name: getattr(scene.numerics, f.name) for f in fields(solver.Numerics)
                     if not (f.name in LATE_NUMERICS and getattr(scene.numerics, f.name) == defaults[f.name])
+                    and not (f.name in ADDED_NUMERICS and getattr(scene.numerics, f.name) == ADDED_NUMERICS[f.name])
                     and not (f.name in CURTAIN_NUMERICS and kind != "curtain")}
         statepoint = {"kind": kind, "l0": scene.spacing, "length": scene.flume_length, "crest_x": scene.crest_x,
                       "numerics": numerics,
