@@ -53,12 +53,13 @@ def test_a_case_id_moves_with_the_settings_that_act_on_its_scene(tmp_path, scene
 def test_a_wall_study_with_a_nearer_toe_runs_a_shorter_flume_and_other_cases(tmp_path):
     """[scene] toe moves the crest and sizes the flume and the run; without it the case
     is the paper rule's, with the id its kept run had before the key existed (the eps =
-    0.3 wall at paper fidelity in benchmarks/results/paper_runs, run before 1e-3 moved in)."""
+    0.3 wall at paper fidelity in benchmarks/results/paper_runs, run before 1e-3 moved in,
+    and before the volume hold, which the study pins off as that run had it)."""
     cases = []
     for toe in ("", "toe = 1e-3\n"):
         path = tmp_path / f"w{len(cases)}.toml"
         path.write_text(f'[study]\nname = "w"\nscene = "wall"\nfidelity = "paper"\n[scene]\ndepth = 1.0\n'
-                        f'epsilon = 0.3\n{toe}')
+                        f'epsilon = 0.3\n{toe}[numerics]\nvolume_hold = 0.0\n')
         cases.append(load_study(str(path)).cases[0])
     paper, near = cases
     assert paper.case_id == "0f897bd09db4"
