@@ -252,15 +252,15 @@ class Numerics:
                   (0.9995-1.0002 at 1) and the wall cases lose 0.18-0.79% of their volume
                   (0.08-0.14%). Default 1
     volume_hold   how fast the PPE's density target follows the water's volume
-                  (``solver.volume_hold``: the target's excess over rho0 grows by this
-                  times the volume's relative excess over its value at 1 tau, every 20
-                  steps). The summation density of disordered water reads high, so
+                  (``solver.volume_hold``: every 20 steps from 1 tau on, the target's
+                  excess over rho0 moves by this times the volume's relative excess over
+                  its value at 1 tau, rising only and slowly). The summation density of disordered water reads high, so
                   without it the water swells as the wave passes (+0.03% at paper
                   fidelity, eps = 0.3) and its energy rises 1.7-2.2% of the wave's above
                   its start (the extremes' limit: 1%). Wall scene, d = 1 m, eps = 0.3,
                   paper, the first 6 tau (``benchmarks/energy_rise.py``): the rise
-                  +2.21% of the wave's energy without the hold, +0.43% with it (volume
-                  within 0.012% of its start against +0.027%); at draft the potential
+                  +2.21% of the wave's energy without the hold, +0.17% with it (volume
+                  within 0.014% of its start against +0.027%); at draft the potential
                   energy's rise 2.2% against 0.25% (``tests/test_volume_hold.py``).
                   0 = off (the paper); default 0.5
     """
