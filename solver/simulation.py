@@ -132,8 +132,7 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
             if remaining < 2.0 * dt:  # end on time without a sliver of a step
                 dt = remaining / np.ceil(remaining / dt)
             info = state.advance(dt)
-            t += dt
-            steps += 1
+            t, steps = state.time, state.steps
             xf, yf = state.x[:nf], state.y[:nf]
             speed = np.sqrt(np.max(state.u[:nf] ** 2 + state.v[:nf] ** 2))
             if not (np.isfinite(speed) and np.all(np.isfinite(state.p))):
