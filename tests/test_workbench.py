@@ -139,6 +139,8 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
     assert sorted(r["status"] for r in records) == ["done", "done"]
     for case in study.cases:                        # the dry run's estimate, against the run
         ran = next(r for r in records if r["case_id"] == case.case_id)
+        # the CPU the case's process had over it (its helper threads add some in a short case)
+        assert 0.3 * ran["wall_seconds"] < ran["cpu_seconds"] < 1.5 * ran["wall_seconds"] * ran["threads"]
         cost = estimate_cost(case, store.measured_costs(root))
         assert cost["particles"] == ran["n_particles"]
         assert cost["steps"] == pytest.approx(ran["n_steps"], rel=0.3)
@@ -187,6 +189,30 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
     assert summary.amplitude_ratio.dims == ("epsilon",)
     assert np.isfinite(summary.amplitude_ratio).all()
     assert summary.celerity.attrs["units"] == "m s-1"
+
+
+def test_the_estimate_reads_the_cost_of_cases_that_had_their_cores(tmp_path):
+    """A case that shared its cores with other runs cost more per particle-step than the
+    machine does; the estimate leaves it out while the spacing has a case that ran alone,
+    and reads it when it is the only one."""
+    root = tmp_path / "ws"
+
+    def done(cid, us, cpu, end, threads=1):
+        folder = store.case_dir(root, "s", cid)
+        store.write_json(folder / "statepoint.json", {"kind": "wall", "depth": 1.0})
+        store.write_json(folder / "record.json", {"case_id": cid, "status": "done", "end": end, "l0": 0.05,
+                                                  "us_per_particle_step": us, "wall_seconds": 100.0,
+                                                  "solver_seconds": 90.0, "cpu_seconds": cpu, "threads": threads})
+
+    done("shared", 9.0, 50.0, "2026-01-02")      # half of its core: beside another run
+    done("two_threads", 4.0, 170.0, "2026-01-01", threads=2)   # 85% of two cores
+    key = store.spacing_key("wall", 1.0, 0.05, solver.Numerics().h_over_l0)
+    assert store.core_share(store.read_json(store.case_dir(root, "s", "shared") / "record.json")) == 0.5
+    assert store.measured_costs(root)["us"][key] == {"two_threads": 4.0}
+    (store.case_dir(root, "s", "two_threads") / "record.json").unlink()
+    assert store.measured_costs(root)["us"][key] == {"shared": 9.0}
+    done("before", 5.0, None, "2026-01-03")       # a record from before the CPU time was kept
+    assert store.measured_costs(root)["us"][key] == {"before": 5.0}
 
 
 def test_a_failing_case_is_recorded_and_retried(tmp_path, capsys):

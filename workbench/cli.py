@@ -156,8 +156,10 @@ def _dry_run(root, study, retry_failed, counted: set) -> float:
         if case.case_id in todo:
             total += cost["core_seconds"]
         ran = store.read_json(store.case_dir(root, study.name, case.case_id) / "record.json") or {}
+        share = store.core_share(ran)
         actual = (f"; ran {ran['n_particles']} particles, {ran['n_steps']} steps, {ran['wall_seconds'] / 60:.1f} min "
-                  f"({100 * (cost['core_seconds'] / ran['wall_seconds'] - 1):+.0f}%)" if ran.get("status") == "done" else "")
+                  f"({100 * (cost['core_seconds'] / ran['wall_seconds'] - 1):+.0f}%"
+                  f"{'' if share is None else f', on {100 * share:.0f}% of its cores'})" if ran.get("status") == "done" else "")
         print(f"{case.case_id}: ~{cost['particles']} particles, ~{cost['steps']} steps at ~{cost['us']:.1f} us, "
               f"~{cost['core_seconds'] / 60:.1f} core-minutes{actual}")
     print(f"{len(todo)} of {len(study.cases)} cases to run, ~{total / 60:.1f} core-minutes in all")

@@ -62,7 +62,7 @@ def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None
               "provenance": store.provenance()}
     store.write_json(folder / "record.json", record)
     progress_path = folder / PROGRESS_FILE
-    start = _time.perf_counter()
+    start, cpu_start = _time.perf_counter(), _time.process_time()
     last = [0.0]
 
     def progress(t, duration):
@@ -98,6 +98,9 @@ def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None
         record.update(status="failed", end=store.now(), wall_seconds=_time.perf_counter() - start,
                       reason=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
     finally:
+        # the process's CPU time over the case: against wall time x threads, how much of
+        # its cores the case had (``store.core_share``: runs beside others get less)
+        record["cpu_seconds"] = _time.process_time() - cpu_start
         store.write_json(folder / "record.json", record)
         progress_path.unlink(missing_ok=True)
     return record

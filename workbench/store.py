@@ -170,9 +170,26 @@ def spacing_key(kind: str, depth: float, l0: float, h_over_l0: float) -> tuple:
     return kind, round(float(depth) / float(l0), 6), round(float(h_over_l0), 9)
 
 
+CONTENDED = 0.7  # a case that had less of its cores than this shared them with other runs
+
+
+def core_share(record: dict) -> float | None:
+    """How much of its threads' cores a done case had: its process's CPU seconds over its
+    wall seconds times its threads, at most 1 (None for a record written before the CPU
+    time was kept). On two idle cores a case on both threads has 0.98 (a draft curtain run,
+    numba's threads waiting busily between passes), two one-thread cases side by side ~1
+    each; three one-thread cases would have ~0.67 each."""
+    cpu, wall = record.get("cpu_seconds"), record.get("wall_seconds")
+    if not (cpu and wall):
+        return None
+    return min(1.0, cpu / (wall * max(1, record.get("threads") or 1)))
+
+
 def measured_costs(root: Path, latest: int = 8) -> dict:
     """What the done cases of the workspace cost, as they ran (``study.estimate_cost``
-    reads it), the ``latest`` of each kind by end time (the code and machine as they are):
+    reads it), the ``latest`` of each kind by end time (the code and machine as they are);
+    a spacing's costs leave out the cases that shared their cores (``core_share`` below
+    ``CONTENDED``) when it has others, so that the estimate is of a run that has its cores:
 
         "us":       {spacing_key(kind, d, l0, h_over_l0): {case id: us per particle-step}}
         "speed":    {(scene kind, epsilon, d/l0): {case id: the fastest speed the time
@@ -190,7 +207,8 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
         if point.get("kind") and point.get("depth"):
             spacing = spacing_key(point["kind"], point["depth"], rec["l0"],
                                   point.get("h_over_l0", solver.Numerics().h_over_l0))
-            found["us"].setdefault(spacing, []).append(key + (rec["us_per_particle_step"],))
+            share = core_share(rec)
+            found["us"].setdefault(spacing, []).append(key + (rec["us_per_particle_step"], share))
         if rec.get("solver_seconds"):
             found["overhead"].setdefault(None, []).append(key + (rec["wall_seconds"] / rec["solver_seconds"],))
         if point.get("duration") and point.get("epsilon"):
@@ -200,6 +218,9 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
             layers = round(float(point["depth"]) / float(rec["l0"]), 6)
             found["speed"].setdefault((point["kind"], round(point["epsilon"], 9), layers), []).append(
                 key + (speed / wave,))
+    for spacing, runs in found["us"].items():
+        alone = [run[:3] for run in runs if run[3] is None or run[3] >= CONTENDED]
+        found["us"][spacing] = alone or [run[:3] for run in runs]
     out = {name: {k: {cid: v for _, cid, v in sorted(runs)[-latest:]} for k, runs in table.items()}
            for name, table in found.items()}
     out["overhead"] = out["overhead"].get(None, {})
