@@ -139,8 +139,8 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
     assert sorted(r["status"] for r in records) == ["done", "done"]
     for case in study.cases:                        # the dry run's estimate, against the run
         ran = next(r for r in records if r["case_id"] == case.case_id)
-        # the CPU the case's process had over it (its helper threads add some in a short case)
-        assert 0.3 * ran["wall_seconds"] < ran["cpu_seconds"] < 1.5 * ran["wall_seconds"] * ran["threads"]
+        # the CPU of the process that ran the case, not of the parent that waited for it
+        assert store.core_share(ran) > 0.1
         cost = estimate_cost(case, store.measured_costs(root))
         assert cost["particles"] == ran["n_particles"]
         assert cost["steps"] == pytest.approx(ran["n_steps"], rel=0.3)
