@@ -193,26 +193,31 @@ def test_rerun_does_nothing_and_a_deleted_result_reruns_exactly_that_case(tmp_pa
 
 def test_the_estimate_reads_the_cost_of_cases_that_had_their_cores(tmp_path):
     """A case that shared its cores with other runs cost more per particle-step than the
-    machine does; the estimate leaves it out while the spacing has a case that ran alone,
-    and reads it when it is the only one."""
+    machine does; the estimate leaves it out while the spacing has another case that ran
+    alone, and reads it when it is the only other one."""
     root = tmp_path / "ws"
+    case = load_study(str(tiny(tmp_path))).cases[0]
+    scene = case.scene()
 
     def done(cid, us, cpu, end, threads=1):
         folder = store.case_dir(root, "s", cid)
-        store.write_json(folder / "statepoint.json", {"kind": "wall", "depth": 1.0})
-        store.write_json(folder / "record.json", {"case_id": cid, "status": "done", "end": end, "l0": 0.05,
+        store.write_json(folder / "statepoint.json", {"kind": case.kind, "depth": scene.depth})
+        store.write_json(folder / "record.json", {"case_id": cid, "status": "done", "end": end, "l0": scene.spacing,
                                                   "us_per_particle_step": us, "wall_seconds": 100.0,
                                                   "solver_seconds": 90.0, "cpu_seconds": cpu, "threads": threads})
 
+    def estimate():
+        return estimate_cost(case, store.measured_costs(root))["us"]
+
     done("shared", 9.0, 50.0, "2026-01-02")      # half of its core: beside another run
-    done("two_threads", 4.0, 170.0, "2026-01-01", threads=2)   # 85% of two cores
-    key = store.spacing_key("wall", 1.0, 0.05, solver.Numerics().h_over_l0)
     assert store.core_share(store.read_json(store.case_dir(root, "s", "shared") / "record.json")) == 0.5
-    assert store.measured_costs(root)["us"][key] == {"two_threads": 4.0}
-    (store.case_dir(root, "s", "two_threads") / "record.json").unlink()
-    assert store.measured_costs(root)["us"][key] == {"shared": 9.0}
-    done("before", 5.0, None, "2026-01-03")       # a record from before the CPU time was kept
-    assert store.measured_costs(root)["us"][key] == {"before": 5.0}
+    assert estimate() == pytest.approx(9.0)      # the only one: read as it ran
+    done(case.case_id, 3.0, 100.0, "2026-01-03")  # the case itself, had it run: never its own estimate
+    assert estimate() == pytest.approx(9.0)
+    done("two_threads", 4.0, 170.0, "2026-01-01", threads=2)   # 85% of two cores
+    assert estimate() == pytest.approx(4.0)
+    done("before", 5.0, None, "2026-01-04")       # a record from before the CPU time was kept
+    assert estimate() == pytest.approx(4.5)      # the median of the two that had their cores
 
 
 def test_a_failing_case_is_recorded_and_retried(tmp_path, capsys):

@@ -187,17 +187,17 @@ def core_share(record: dict) -> float | None:
 
 def measured_costs(root: Path, latest: int = 8) -> dict:
     """What the done cases of the workspace cost, as they ran (``study.estimate_cost``
-    reads it), the ``latest`` of each kind by end time (the code and machine as they are);
-    a spacing's costs leave out the cases that shared their cores (``core_share`` below
-    ``CONTENDED``) when it has others, so that the estimate is of a run that has its cores:
+    reads it), the ``latest`` of each kind by end time (the code and machine as they are):
 
         "us":       {spacing_key(kind, d, l0, h_over_l0): {case id: us per particle-step}}
         "speed":    {(scene kind, epsilon, d/l0): {case id: the fastest speed the time
                     step followed, C l0 n_steps / duration, over eps sqrt(g d)}}
         "overhead": {case id: the case's wall time over its solver time (set-up, analysis,
                     writing)}
+        "share":    {case id: ``core_share``, for the records that keep their CPU time}
     """
     found: dict = {"us": {}, "speed": {}, "overhead": {}}
+    shares = {}
     for path in root.glob("*/cases/*/record.json"):
         rec = read_json(path)
         if not (rec and rec.get("status") == "done" and rec.get("us_per_particle_step")):
@@ -207,8 +207,9 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
         if point.get("kind") and point.get("depth"):
             spacing = spacing_key(point["kind"], point["depth"], rec["l0"],
                                   point.get("h_over_l0", solver.Numerics().h_over_l0))
-            share = core_share(rec)
-            found["us"].setdefault(spacing, []).append(key + (rec["us_per_particle_step"], share))
+            found["us"].setdefault(spacing, []).append(key + (rec["us_per_particle_step"],))
+        if core_share(rec) is not None:
+            shares[rec["case_id"]] = core_share(rec)
         if rec.get("solver_seconds"):
             found["overhead"].setdefault(None, []).append(key + (rec["wall_seconds"] / rec["solver_seconds"],))
         if point.get("duration") and point.get("epsilon"):
@@ -218,12 +219,10 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
             layers = round(float(point["depth"]) / float(rec["l0"]), 6)
             found["speed"].setdefault((point["kind"], round(point["epsilon"], 9), layers), []).append(
                 key + (speed / wave,))
-    for spacing, runs in found["us"].items():
-        alone = [run[:3] for run in runs if run[3] is None or run[3] >= CONTENDED]
-        found["us"][spacing] = alone or [run[:3] for run in runs]
     out = {name: {k: {cid: v for _, cid, v in sorted(runs)[-latest:]} for k, runs in table.items()}
            for name, table in found.items()}
     out["overhead"] = out["overhead"].get(None, {})
+    out["share"] = shares
     return out
 
 

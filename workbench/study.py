@@ -38,7 +38,7 @@ from solver.particles import build_particles
 from solver.scene import FIDELITY_DEPTH_FRACTION, SceneError
 from solver.waves import exact_solitary_wave, tail_distance
 
-from .store import numerics_defaults, spacing_key
+from .store import CONTENDED, numerics_defaults, spacing_key
 
 STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
 KINDS = ("wall", "curtain", "flume")
@@ -592,8 +592,9 @@ def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     larger of k eps sqrt(g d) and the floor sqrt(g l0), k measured on the workspace's done
     cases of this kind and eps at this spacing, or fitted over their spacings
     (``wave_speed``); the cost of a
-    particle-step from its done cases at this spacing and smoothing length (else
-    ``step_cost_us``' defaults); and their
+    particle-step from its done cases at this spacing and smoothing length, leaving out those
+    that shared their cores (``store.core_share`` below ``CONTENDED``) while there are others
+    (else ``step_cost_us``' defaults); and their
     wall time over solver time (else ``OVERHEAD``). ``measured``: ``store.measured_costs``;
     the case itself is left out of it."""
     scene = case.scene()
@@ -605,13 +606,18 @@ def estimate_cost(case: Case, measured: dict | None = None) -> dict:
     def others(table: dict) -> list:
         return [v for cid, v in table.items() if cid != case.case_id]
 
+    def with_their_cores(table: dict) -> list:
+        shares = measured.get("share", {})
+        alone = {cid: v for cid, v in table.items() if shares.get(cid, CONTENDED) >= CONTENDED}
+        return others(alone) or others(table)
+
     k = wave_speed(case.kind, d / l0, {key[2]: others(table) for key, table in measured.get("speed", {}).items()
                                        if key[:2] == (case.kind, round(eps, 9))})
     speed = max(k * eps * np.sqrt(g * d), np.sqrt(g * l0))
     steps = int(np.ceil(case.duration / (scene.numerics.courant * l0 / speed)))
     h_over_l0 = scene.numerics.h_over_l0
-    us = step_cost_us(d / l0, others(measured.get("us", {}).get(spacing_key(case.kind, d, l0, h_over_l0), {})),
-                      h_over_l0)
+    us = step_cost_us(d / l0, with_their_cores(measured.get("us", {}).get(spacing_key(case.kind, d, l0, h_over_l0),
+                                                                           {})), h_over_l0)
     overhead = others(measured.get("overhead", {}))
     overhead = float(np.median(overhead)) if overhead else OVERHEAD
     return {"particles": n, "steps": steps, "us": us, "core_seconds": n * steps * us * 1e-6 * overhead}
