@@ -208,8 +208,9 @@ def measured_costs(root: Path, latest: int = 8) -> dict:
             spacing = spacing_key(point["kind"], point["depth"], rec["l0"],
                                   point.get("h_over_l0", solver.Numerics().h_over_l0))
             found["us"].setdefault(spacing, []).append(key + (rec["us_per_particle_step"],))
-        if core_share(rec) is not None:
-            shares[rec["case_id"]] = core_share(rec)
+        share = core_share(rec)
+        if share is not None:
+            shares[rec["case_id"]] = share
         if rec.get("solver_seconds"):
             found["overhead"].setdefault(None, []).append(key + (rec["wall_seconds"] / rec["solver_seconds"],))
         if point.get("duration") and point.get("epsilon"):
