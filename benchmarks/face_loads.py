@@ -31,15 +31,22 @@ from workbench.study import numerics_changes
 D, G, RHO = 0.2, 9.81, 1000.0
 
 
-def face_loads(l0_fraction, epsilon, immersion, start, end, changes):
-    """(times, seaward load, lee load) in N/m, every step from ``start`` to ``end``."""
+def curtain_state(l0_fraction, epsilon, immersion, changes):
+    """(state at t = 0, its particles, the seaward face's and the lee face's wall
+    particles) of the paper's curtain scene at l0 = d / ``l0_fraction``."""
     l0 = D / l0_fraction
     scene = solver.Scene(depth=D, wave=solver.SolitaryWave(epsilon), length=10.0, l0=l0,
                          structure=solver.Curtain(x=4.0, immersion=immersion), numerics=solver.Numerics(**changes))
     parts = build_particles(scene)
-    state = ISPHState(parts, scene.numerics, l0)
     face = parts.face[:parts.n_active]
-    seaward, lee = np.flatnonzero(face == SEAWARD_FACE), np.flatnonzero(face == LEE_FACE)
+    return (ISPHState(parts, scene.numerics, l0), parts, np.flatnonzero(face == SEAWARD_FACE),
+            np.flatnonzero(face == LEE_FACE))
+
+
+def face_loads(l0_fraction, epsilon, immersion, start, end, changes):
+    """(times, seaward load, lee load) in N/m, every step from ``start`` to ``end``."""
+    state, parts, seaward, lee = curtain_state(l0_fraction, epsilon, immersion, changes)
+    l0 = parts.spacing
     t, rows = 0.0, []
     while t < end:
         dt = state.time_step()

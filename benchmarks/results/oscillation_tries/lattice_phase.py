@@ -18,23 +18,14 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))
-import solver
-from solver.particles import LEE_FACE, SEAWARD_FACE, build_particles
-from solver.step import ISPHState
-from workbench.analysis import running_mean
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+from face_loads import D, G, RHO, curtain_state  # noqa: E402
+from workbench.analysis import running_mean  # noqa: E402
 
-D, G, RHO = 0.2, 9.81, 1000.0
 frac, eps, imm = float(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
 start, end = 1.4, 2.6
-l0 = D / frac
-scene = solver.Scene(depth=D, wave=solver.SolitaryWave(eps), length=10.0, l0=l0,
-                     structure=solver.Curtain(x=4.0, immersion=imm))
-parts = build_particles(scene)
-st = ISPHState(parts, scene.numerics, l0)
-cx, tip = parts.curtain_x, parts.curtain_tip
-face = parts.face[:parts.n_active]
-sea, lee = np.flatnonzero(face == SEAWARD_FACE), np.flatnonzero(face == LEE_FACE)
-nf = parts.n_fluid
+st, parts, sea, lee = curtain_state(frac, eps, imm, {})
+l0, cx, tip, nf = parts.spacing, parts.curtain_x, parts.curtain_tip, parts.n_fluid
 k = 2 * np.pi / l0
 groups = {  # name: (selector on x, y) and the coordinate whose lattice phase is taken
     "row1 under tip": (lambda x, y: (y < tip) & (y > tip - l0) & (np.abs(x - cx) < 2 * l0), 'x'),
