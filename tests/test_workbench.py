@@ -538,3 +538,28 @@ def test_the_time_step_speed_of_a_finer_spacing_follows_the_ladders_trend():
     falling = {8.0: [1.18], 10.0: [1.05], 20.0: [0.93], 30.0: [0.95]}  # the wall ladder at eps 0.3
     assert wave_speed("wall", 40.0, falling) == 0.95
     assert wave_speed("wall", 40.0, {}) == WAVE_SPEED_PER_EPSILON["wall"]
+
+
+def test_the_progress_bar_reads_its_eta_from_the_estimate_until_the_cases_have_moved(tmp_path):
+    """Before any simulated time (the workers compiling) the work done is ~0 and a rate
+    read from it is meaningless: the ETA is the estimated cost on the jobs, marked so;
+    once a twentieth of the work is done it is the rate's."""
+    import io
+    from workbench.runner import PROGRESS_FILE, ProgressBar
+    study = load_study(str(tiny(tmp_path)))
+    out = io.StringIO()
+    bar = ProgressBar(tmp_path, study, study.cases, out, jobs=2)
+    estimate = sum(bar.cost.values()) / 2 / 60
+    folders = [store.case_dir(tmp_path, study.name, c.case_id) for c in study.cases]
+    for folder in folders:
+        store.write_json(folder / PROGRESS_FILE, {"t": 0.001, "duration": 0.5})
+    bar.draw()
+    early = out.getvalue().rsplit("ETA", 1)[1]
+    assert "(estimated)" in early
+    assert float(early.split()[0].lstrip("~")) == pytest.approx(estimate, abs=0.06)
+    bar.started -= 60.0  # a minute on, half of the work done
+    for folder in folders:
+        store.write_json(folder / PROGRESS_FILE, {"t": 0.25, "duration": 0.5})
+    bar.draw()
+    late = out.getvalue().rsplit("ETA", 1)[1]
+    assert "estimated" not in late and float(late.split()[0]) == pytest.approx(1.0, abs=0.06)

@@ -121,10 +121,16 @@ def structure_metrics(case: Case, scene: solver.Scene, series) -> tuple[dict, st
 
 class ProgressBar:
     """One line on stderr: cases done / total, failures, the running cases' simulated time
-    and an ETA from the work done so far (cases weighted by their estimated cost)."""
+    and an ETA from the work done so far (cases weighted by their estimated cost); until
+    ``RATE_FROM`` of the work is done (the first cases' numba compilation, tens of seconds,
+    before any simulated time: the rate read 4,166 min at 40 s of the quick start), from
+    the estimated cost on ``jobs`` workers, and marked so."""
 
-    def __init__(self, root: Path, study: Study, todo: list, out=None):
+    RATE_FROM = 0.05
+
+    def __init__(self, root: Path, study: Study, todo: list, out=None, jobs: int = 1):
         self.root, self.study, self.todo, self.out = root, study, todo, out or sys.stderr
+        self.jobs = max(1, jobs)
         self.done = self.failed = 0
         self.finished_ids: set = set()
         self.cost = {c.case_id: estimate_cost(c)["core_seconds"] for c in todo}
@@ -162,7 +168,12 @@ class ProgressBar:
         n = len(self.todo)
         elapsed = _time.monotonic() - self.started
         total = sum(self.cost.values())
-        eta = f", ETA {(total - work) * elapsed / work / 60:.1f} min" if work > 0.0 and not final else ""
+        if final:
+            eta = ""
+        elif work >= self.RATE_FROM * total:
+            eta = f", ETA {(total - work) * elapsed / work / 60:.1f} min"
+        else:
+            eta = f", ETA ~{max(total / self.jobs - elapsed, 0.0) / 60:.1f} min (estimated)"
         line = (f"[{self.study.name}] {self.done + self.failed}/{n} cases"
                 f"{f' ({self.failed} failed)' if self.failed else ''}, {elapsed:.0f} s{eta}"
                 + (f" | running: {', '.join(running)}" if running and not final else ""))
@@ -334,7 +345,7 @@ def run_study(study: Study, root: Path, jobs: int | None = None, scheduler: str 
         records = []
         try:
             with _stop_on_signals(in_process=n_jobs == 1 and not scheduler), \
-                    ProgressBar(root, study, todo, out) as bar:
+                    ProgressBar(root, study, todo, out, n_jobs) as bar:
                 for record in _execute(todo, root, n_jobs, scheduler):
                     records.append(record)
                     bar.finished(record)
