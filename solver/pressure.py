@@ -182,7 +182,9 @@ def _matvec(indptr, indices, data, xv, out):
 def coarse_aggregates(x, y, curtain_x, size):
     """Aggregate of each unknown at (x, y): its cell of side ``size`` and its side of the
     curtain's plane ``curtain_x`` (inf: none), numbered in column-major cell order so that
-    the coarse matrix is banded. Returns (aggregate, number of aggregates)."""
+    the coarse matrix is banded. Returns (aggregate, number of aggregates). The numbers are
+    the ranks of the occupied (cell, side) keys, counted over the key range (a sort of the
+    keys gives the same numbers, and compiled numba's sort routines for ~2 s a process)."""
     n = x.size
     if n == 0:
         return np.zeros(0, np.int64), 0
@@ -191,15 +193,18 @@ def coarse_aggregates(x, y, curtain_x, size):
     key = np.empty(n, np.int64)
     for i in range(n):
         key[i] = 2 * (int((x[i] - xmin) / size) * ncy + int((y[i] - ymin) / size)) + (x[i] > curtain_x)
-    order = np.argsort(key)
-    agg = np.empty(n, np.int64)
+    rank = np.zeros(key.max() + 1, np.int64)
+    for i in range(n):
+        rank[key[i]] = 1
     n_coarse = 0
-    for q in range(n):
-        i = order[q]
-        if q > 0 and key[i] != key[order[q - 1]]:
+    for k in range(rank.size):
+        if rank[k]:
+            rank[k] = n_coarse
             n_coarse += 1
-        agg[i] = n_coarse
-    return agg, n_coarse + 1
+    agg = np.empty(n, np.int64)
+    for i in range(n):
+        agg[i] = rank[key[i]]
+    return agg, n_coarse
 
 
 @threaded(parallel=True)

@@ -33,8 +33,13 @@ def _column_sum(xc, yc, vol, x0, y0, h, kernel):
 def surface_height(x, y, m, n_fluid, x0, h, kernel, rho0, bulk, dy):
     """Height of the free surface above the bed on the line x = x0: the highest y where the
     fluid kernel sum equals bulk/2 (bisection). Returns NaN when no fluid is near."""
-    idx = np.flatnonzero(np.abs(x[:n_fluid] - x0) < 2.0 * h)
-    return _column_height(x, y, m, idx, x0, h, kernel, rho0, bulk, dy)
+    near = np.empty(n_fluid, np.int64)
+    k = 0
+    for i in range(n_fluid):
+        if abs(x[i] - x0) < 2.0 * h:
+            near[k] = i
+            k += 1
+    return _column_height(x, y, m, near[:k], x0, h, kernel, rho0, bulk, dy)
 
 
 @numba.njit(cache=True)
@@ -43,10 +48,13 @@ def _column_height(x, y, m, idx, x0, h, kernel, rho0, bulk, dy):
     it, in index order)."""
     if idx.size == 0:
         return np.nan
-    xc, yc = x[idx], y[idx]
-    vol = m[idx] / rho0
+    xc, yc, vol = np.empty(idx.size), np.empty(idx.size), np.empty(idx.size)
+    top = -np.inf
+    for q in range(idx.size):  # gathered in loops: numba's fancy indexing compiled for ~2 s
+        xc[q], yc[q], vol[q] = x[idx[q]], y[idx[q]], m[idx[q]] / rho0
+        top = max(top, yc[q])
     half = 0.5 * bulk
-    hi = yc.max() + 2.0 * h
+    hi = top + 2.0 * h
     lo = hi - dy
     while _column_sum(xc, yc, vol, x0, lo, h, kernel) < half:
         hi = lo
@@ -64,15 +72,47 @@ def _column_height(x, y, m, idx, x0, h, kernel, rho0, bulk, dy):
 
 @numba.njit(cache=True)
 def _column_heights(x, y, m, n_fluid, cols, h, kernel, rho0, bulk, dy):
-    """``surface_height`` at each of ``cols``, the particles near each line found in the
-    fluid sorted by x once (the same particles, in the same order, as a scan finds)."""
-    order = np.argsort(x[:n_fluid])
-    xs = x[order]
+    """``surface_height`` at each of ``cols`` (ascending), the particles near each line found
+    in bins of width 2h along x, filled once in index order: the same particles, in the
+    same order, as a scan finds (plain loops: numba's sort routines compiled for ~4 s)."""
+    reach = 2.0 * h
     heights = np.empty(cols.size)
+    if cols.size == 0:
+        return heights
+    xlo = cols[0] - 2.0 * reach
+    n_bins = int((cols[-1] + 2.0 * reach - xlo) / reach) + 1
+    start = np.zeros(n_bins + 1, np.int64)
+    bins = np.full(n_fluid, -1, np.int64)
+    for i in range(n_fluid):
+        b = int((x[i] - xlo) / reach) if x[i] >= xlo else -1
+        if 0 <= b < n_bins:
+            bins[i] = b
+            start[b + 1] += 1
+    for b in range(n_bins):
+        start[b + 1] += start[b]
+    fill = start[:-1].copy()
+    members = np.empty(start[-1], np.int64)
+    for i in range(n_fluid):
+        if bins[i] >= 0:
+            members[fill[bins[i]]] = i
+            fill[bins[i]] += 1
+    near = np.empty(n_fluid, np.int64)
     for c in range(cols.size):
-        near = order[np.searchsorted(xs, cols[c] - 2.5 * h):np.searchsorted(xs, cols[c] + 2.5 * h)]
-        near = near[np.abs(x[near] - cols[c]) < 2.0 * h]  # the scan's own test
-        heights[c] = _column_height(x, y, m, np.sort(near), cols[c], h, kernel, rho0, bulk, dy)
+        # the line's bins and one more each side (x - xlo rounded either way at a bin's edge)
+        first = max(int((cols[c] - reach - xlo) / reach) - 1, 0)
+        last = min(int((cols[c] + reach - xlo) / reach) + 1, n_bins - 1)
+        k = 0
+        for q in range(start[first], start[last + 1]):
+            i = members[q]
+            if abs(x[i] - cols[c]) < reach:  # the scan's own test
+                # insert in index order (the bins' runs are each in index order already)
+                j = k
+                while j > 0 and near[j - 1] > i:
+                    near[j] = near[j - 1]
+                    j -= 1
+                near[j] = i
+                k += 1
+        heights[c] = _column_height(x, y, m, near[:k], cols[c], h, kernel, rho0, bulk, dy)
     return heights
 
 
@@ -86,12 +126,22 @@ def waterline_particle(x, y, n_fluid, face, l0, reach):
     stretches does, though its particles draw apart: at eps = 0.5 (paper fidelity) the
     top particle rose another 0.024 d, 1.0 l0 from the face, after it had drawn 2.4 l0
     away from the one below (the rule of 2 l0 before cut the run-up there). -1 when no
-    water touches the face."""
-    near = np.flatnonzero((x[:n_fluid] > face - 3.0 * l0) & (x[:n_fluid] < face))
-    order = near[np.argsort(y[near])]
+    water touches the face. The particles are walked up in y, those at one height in
+    index order (an insertion sort: a few tens of particles)."""
+    order = np.empty(n_fluid, np.int64)
+    n = 0
+    for i in range(n_fluid):
+        if face - 3.0 * l0 < x[i] < face:
+            j = n
+            while j > 0 and y[order[j - 1]] > y[i]:
+                order[j] = order[j - 1]
+                j -= 1
+            order[j] = i
+            n += 1
     below = 0.0
     top = -1
-    for k in order:
+    for q in range(n):
+        k = order[q]
         if y[k] - below >= reach:
             break
         below = y[k]

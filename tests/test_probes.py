@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from solver.kernel import CUBIC
-from solver.probes import lattice_sum, surface_height, waterline_particle
+from solver.probes import _column_heights, lattice_sum, surface_height, waterline_particle
 
 D, L0 = 0.2, 0.01
 
@@ -24,6 +24,27 @@ def test_gauge_finds_a_flat_surface_to_a_tenth_of_a_spacing():
     bulk = lattice_sum(L0, h, CUBIC, m[0], 1000.0)
     level = surface_height(x, y, m, x.size, 0.2, h, CUBIC, 1000.0, bulk, 0.25 * L0)
     assert level == pytest.approx(D, abs=0.1 * L0)
+
+
+def test_the_volume_reads_each_column_as_the_gauge_does():
+    """fluid_volume's columns find their particles in bins of 2h: on a jittered lattice under
+    a wave, with columns on bin edges among them, each height equals the gauge's scan to
+    the last bit (same particles, same order) and follows the wave to 0.15 l0 (its slopes
+    shear the lattice)."""
+    x, y = lattice(1.0, D)
+    rng = np.random.default_rng(3)
+    crest = 0.3 * D / np.cosh((x - 0.5) / 0.15) ** 2
+    y = y + crest + rng.uniform(-0.2, 0.2, y.size) * L0  # each column lifted by the wave
+    x = x + rng.uniform(-0.2, 0.2, x.size) * L0
+    m = np.full(x.size, 1000.0 * L0 * L0)
+    h = 2 * L0
+    bulk = lattice_sum(L0, h, CUBIC, m[0], 1000.0)
+    cols = np.concatenate([np.arange(0.1, 0.9, 0.013), 0.1 + 2 * h * np.arange(1, 10)])
+    cols.sort()
+    heights = _column_heights(x, y, m, x.size, cols, h, CUBIC, 1000.0, bulk, 0.25 * L0)
+    scans = [surface_height(x, y, m, x.size, c, h, CUBIC, 1000.0, bulk, 0.25 * L0) for c in cols]
+    assert np.array_equal(heights, scans)
+    assert heights == pytest.approx(D + 0.3 * D / np.cosh((cols - 0.5) / 0.15) ** 2, abs=0.15 * L0)
 
 
 def test_waterline_climbs_a_stretched_sheet_and_ignores_spray():
