@@ -18,39 +18,58 @@ KERNELS = {"cubic": CUBIC, "wendland": WENDLAND}
 # 0.75. Timed on a captured paper-curtain step, one thread, as written without flags against
 # the flags on r/h and m_b/rho0: the density pass 0.63-0.69 against 0.66 us per particle,
 # the gradient 0.46-0.49 against 0.49-0.70, the assembly 0.47-0.49 against 0.51-0.81.
+#
+# Each branch's value is computed and one selected: the same expressions, so the same bits as
+# branches, and a loop over a row's pairs that calls one kernel on its own (``rows``) is
+# vectorised by LLVM (4 pairs an AVX2 instruction: the density pass on a captured paper
+# curtain step 17-18 -> 11 ns a pair, bit-identical).
+
+
+@numba.njit(cache=True, inline="always")
+def cubic_w(r, h):
+    """Eq. (13): W of the cubic spline, q = r/h."""
+    q = r * (1.0 / h)  # the reciprocal is loop-invariant where the kernel is inlined: one division a pass
+    sigma = 10.0 / (7.0 * math.pi * h * h)
+    t = 2.0 - q
+    inner = sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+    outer = 0.25 * sigma * t * t * t
+    return inner if q < 1.0 else (outer if q < 2.0 else 0.0)
+
+
+@numba.njit(cache=True, inline="always")
+def cubic_dwdr(r, h):
+    """dW/dr of ``cubic_w``."""
+    q = r * (1.0 / h)
+    sigma = 10.0 / (7.0 * math.pi * h * h)
+    t = 2.0 - q
+    inner = sigma / h * (-3.0 * q + 2.25 * q * q)
+    outer = -0.75 * sigma / h * t * t
+    return inner if q < 1.0 else (outer if q < 2.0 else 0.0)
+
+
+@numba.njit(cache=True, inline="always")
+def wendland_w(r, h):
+    """Wendland C2: 7/(4 pi h^2) (1 - q/2)^4 (1 + 2q), q = r/h."""
+    q = r * (1.0 / h)
+    t = 1.0 - 0.5 * q
+    return 7.0 / (4.0 * math.pi * h * h) * t * t * t * t * (1.0 + 2.0 * q) if q < 2.0 else 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def wendland_dwdr(r, h):
+    """dW/dr of ``wendland_w``."""
+    q = r * (1.0 / h)
+    t = 1.0 - 0.5 * q
+    return -35.0 / (4.0 * math.pi * h * h * h) * q * t * t * t if q < 2.0 else 0.0
 
 
 @numba.njit(cache=True, inline="always")
 def kernel_w(r, h, kind):
-    """W(r, h): Eq. (13), or Wendland C2 7/(4 pi h^2) (1 - q/2)^4 (1 + 2q), q = r/h."""
-    q = r * (1.0 / h)  # the reciprocal is loop-invariant where the kernel is inlined: one division a pass
-    if kind == WENDLAND:
-        if q < 2.0:
-            t = 1.0 - 0.5 * q
-            return 7.0 / (4.0 * math.pi * h * h) * t * t * t * t * (1.0 + 2.0 * q)
-        return 0.0
-    sigma = 10.0 / (7.0 * math.pi * h * h)
-    if q < 1.0:
-        return sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-    if q < 2.0:
-        t = 2.0 - q
-        return 0.25 * sigma * t * t * t
-    return 0.0
+    """W(r, h) of the kernel ``kind``."""
+    return wendland_w(r, h) if kind == WENDLAND else cubic_w(r, h)
 
 
 @numba.njit(cache=True, inline="always")
 def kernel_dwdr(r, h, kind):
     """dW/dr of ``kernel_w``; grad_a W_ab = dW/dr * r_ab / |r_ab|."""
-    q = r * (1.0 / h)  # the reciprocal is loop-invariant where the kernel is inlined: one division a pass
-    if kind == WENDLAND:
-        if q < 2.0:
-            t = 1.0 - 0.5 * q
-            return -35.0 / (4.0 * math.pi * h * h * h) * q * t * t * t
-        return 0.0
-    sigma = 10.0 / (7.0 * math.pi * h * h)
-    if q < 1.0:
-        return sigma / h * (-3.0 * q + 2.25 * q * q)
-    if q < 2.0:
-        t = 2.0 - q
-        return -0.75 * sigma / h * t * t
-    return 0.0
+    return wendland_dwdr(r, h) if kind == WENDLAND else cubic_dwdr(r, h)

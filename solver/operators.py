@@ -3,8 +3,10 @@
 Particle kinds: 0 fluid, 1 wall, 2 dummy (see ``particles``). Walls and dummies are at rest.
 Each loop runs over the particles on numba's threads (``prange``); an iteration writes only
 its own particle's values, so the result is the same, bit for bit, on any number of threads
-(tests/test_threads.py). Two threads run the paper's curtain step 2.1x faster than one
-(benchmarks/speed.py).
+(tests/test_threads.py). Two threads run the paper's curtain step 1.8-1.9x faster than one
+(benchmarks/speed.py). The density, gradient and shifting passes (and the PPE assembly)
+read each row in two stages, its offsets gathered and then its kernel values in a loop
+that vectorises, blocks of rows a thread (``rows``): the same sums, bit for bit.
 """
 import math
 
@@ -14,6 +16,7 @@ import numpy as np
 from .kernel import kernel_dwdr, kernel_w
 from .neighbours import row_weight
 from .pressure import mirror_jump, wall_axes
+from .rows import block_rows, n_blocks, row_buffers, row_kernel, row_offsets, row_w
 from .threads import threaded
 
 
@@ -60,29 +63,32 @@ def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, ker
     mirrored boundary particles move with a and drop out of it: the wall acts through the
     PPE's Neumann condition instead."""
     w0 = kernel_w(0.0, h, kernel)
-    for a in numba.prange(n_active):
-        weighted = weight[a, -1] != 0.0
-        s = m[a] * w0
-        s0 = s
-        dv = 0.0
-        for k in range(count[a]):
-            b = table[a, k]
-            dx = x[a] - x[b]
-            dy = y[a] - y[b]
-            r = math.sqrt(dx * dx + dy * dy)
-            mb = row_weight(weight, a, k, weighted) * m[b]
-            s += wet[b] * mb * kernel_w(r, h, kernel)
+    for block in numba.prange(n_blocks(n_active)):
+        dx, dy, r, w, dw = row_buffers(table)
+        dx0, dy0, w_now = np.empty(table.shape[1]), np.empty(table.shape[1]), np.empty(table.shape[1])
+        for a in block_rows(block, 0, n_active):
+            weighted = weight[a, -1] != 0.0
+            row_offsets(a, x, y, table, count, dx, dy)
+            row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
             if now:
-                dx0 = x0[a] - x0[b]
-                dy0 = y0[a] - y0[b]
-                s0 += wet[b] * mb * kernel_w(math.sqrt(dx0 * dx0 + dy0 * dy0), h, kernel)
-            if not mirrored[b] and r > 1e-12:
-                f = mb * (1.0 / rho0) * kernel_dwdr(r, h, kernel) / r
-                dv += f * ((u[b] - u[a]) * dx + (v[b] - v[a]) * dy)
-        rho[a] = s
-        div[a] = dv
-        if now:
-            rho_now[a] = s0
+                row_offsets(a, x0, y0, table, count, dx0, dy0)
+                row_w(count[a], dx0, dy0, h, kernel, w_now)
+            s = m[a] * w0
+            s0 = s
+            dv = 0.0
+            for k in range(count[a]):
+                b = table[a, k]
+                mb = row_weight(weight, a, k, weighted) * m[b]
+                s += wet[b] * mb * w[k]
+                if now:
+                    s0 += wet[b] * mb * w_now[k]
+                if not mirrored[b] and r[k] > 1e-12:
+                    f = mb * (1.0 / rho0) * dw[k] / r[k]
+                    dv += f * ((u[b] - u[a]) * dx[k] + (v[b] - v[a]) * dy[k])
+            rho[a] = s
+            div[a] = dv
+            if now:
+                rho_now[a] = s0
 
 
 # A continuous surface degree (``surface_degree`` with ramp > 0) counts a neighbour as the
@@ -190,46 +196,47 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
     surface, where (14) supplies only about half of the hydrostatic support and the
     summation density understates the water's. A ``mirrored`` boundary neighbour carries
     a's pressure continued by the PPE's boundary condition (``pressure.mirror_jump``)."""
-    for a in numba.prange(n_fluid):
-        weighted = weight[a, -1] != 0.0
-        pa = p[a] / (rho[a] * rho[a])
-        gxa = gx[a]
-        gya = gy[a]
-        sx = 0.0
-        sy = 0.0
-        mxx = 0.0
-        mxy = 0.0
-        myx = 0.0
-        myy = 0.0
-        for k in range(count[a]):
-            b = table[a, k]
-            dx = x[a] - x[b]
-            dy = y[a] - y[b]
-            r = math.sqrt(dx * dx + dy * dy)
-            if r < 2.0 * h and r > 1e-12:
-                dw = kernel_dwdr(r, h, kernel) / r
-                pb = p[b]
-                if mirrored[b]:
-                    nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
-                    pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx, dy, nx, ny, neumann, tangent)
-                mb = row_weight(weight, a, k, weighted) * m[b]
-                if corrected:
-                    vb = wet[b] * mb * (1.0 / rho0)
-                    f = vb * (pb - p[a]) * dw
-                    mxx -= vb * dx * dx * dw
-                    mxy -= vb * dx * dy * dw
-                    myx -= vb * dy * dx * dw
-                    myy -= vb * dy * dy * dw
-                else:
-                    f = mb * (pa + pb / (rho[b] * rho[b])) * dw
-                sx += f * dx
-                sy += f * dy
-        if corrected:
-            sx, sy, _ = renormalise(mxx, mxy, myx, myy, sx, sy)
-            sx /= rho0
-            sy /= rho0
-        gx[a] = sx
-        gy[a] = sy
+    for block in numba.prange(n_blocks(n_fluid)):
+        dx, dy, r, w, dw = row_buffers(table)
+        for a in block_rows(block, 0, n_fluid):
+            weighted = weight[a, -1] != 0.0
+            pa = p[a] / (rho[a] * rho[a])
+            gxa = gx[a]
+            gya = gy[a]
+            sx = 0.0
+            sy = 0.0
+            mxx = 0.0
+            mxy = 0.0
+            myx = 0.0
+            myy = 0.0
+            row_offsets(a, x, y, table, count, dx, dy)
+            row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
+            for k in range(count[a]):
+                b = table[a, k]
+                if r[k] < 2.0 * h and r[k] > 1e-12:
+                    dwr = dw[k] / r[k]
+                    pb = p[b]
+                    if mirrored[b]:
+                        nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
+                        pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx[k], dy[k], nx, ny, neumann, tangent)
+                    mb = row_weight(weight, a, k, weighted) * m[b]
+                    if corrected:
+                        vb = wet[b] * mb * (1.0 / rho0)
+                        f = vb * (pb - p[a]) * dwr
+                        mxx -= vb * dx[k] * dx[k] * dwr
+                        mxy -= vb * dx[k] * dy[k] * dwr
+                        myx -= vb * dy[k] * dx[k] * dwr
+                        myy -= vb * dy[k] * dy[k] * dwr
+                    else:
+                        f = mb * (pa + pb / (rho[b] * rho[b])) * dwr
+                    sx += f * dx[k]
+                    sy += f * dy[k]
+            if corrected:
+                sx, sy, _ = renormalise(mxx, mxy, myx, myy, sx, sy)
+                sx /= rho0
+                sy /= rho0
+            gx[a] = sx
+            gy[a] = sy
 
 
 @threaded(parallel=True)
@@ -280,6 +287,16 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, 
         out[k] = max(s / ws, 0.0) if ws > 0.0 else 0.0
 
 
+@numba.njit(cache=True, inline="always")
+def _beside_surface(a, table, count, n_fluid, surface):
+    """Whether a has a free-surface fluid particle among its neighbours."""
+    for k in range(count[a]):
+        b = table[a, k]
+        if b < n_fluid and surface[b]:
+            return True
+    return False
+
+
 @threaded(parallel=True)
 def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, coefficient, rho0):
     """Particle shifting (Lind et al. 2012): r_a -= D grad C_a with C the kernel sum
@@ -289,26 +306,21 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, 
     dx_out = np.zeros(n_fluid)
     dy_out = np.zeros(n_fluid)
     diff = coefficient * h * h
-    for a in numba.prange(n_fluid):
-        weighted = weight[a, -1] != 0.0
-        if surface[a]:
-            continue
-        gx = 0.0
-        gy = 0.0
-        near_surface = False
-        for k in range(count[a]):
-            b = table[a, k]
-            if b < n_fluid and surface[b]:
-                near_surface = True
-                break
-            dx = x[a] - x[b]
-            dy = y[a] - y[b]
-            r = math.sqrt(dx * dx + dy * dy)
-            if r < 2.0 * h and r > 1e-12:
-                f = row_weight(weight, a, k, weighted) * m[b] * (1.0 / rho0) * kernel_dwdr(r, h, kernel) / r
-                gx += f * dx
-                gy += f * dy
-        if not near_surface:
+    for block in numba.prange(n_blocks(n_fluid)):
+        dx, dy, r, w, dw = row_buffers(table)
+        for a in block_rows(block, 0, n_fluid):
+            weighted = weight[a, -1] != 0.0
+            if surface[a] or _beside_surface(a, table, count, n_fluid, surface):
+                continue
+            gx = 0.0
+            gy = 0.0
+            row_offsets(a, x, y, table, count, dx, dy)
+            row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
+            for k in range(count[a]):
+                if r[k] < 2.0 * h and r[k] > 1e-12:
+                    f = row_weight(weight, a, k, weighted) * m[table[a, k]] * (1.0 / rho0) * dw[k] / r[k]
+                    gx += f * dx[k]
+                    gy += f * dy[k]
             dx_out[a] = -diff * gx
             dy_out[a] = -diff * gy
     for a in range(n_fluid):

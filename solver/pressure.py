@@ -32,8 +32,8 @@ import math
 import numba
 import numpy as np
 
-from .kernel import kernel_dwdr
 from .neighbours import row_weight
+from .rows import block_rows, n_blocks, row_buffers, row_kernel, row_offsets
 from .threads import threaded
 
 COARSE_WIDTH = 18  # aggregates a row of A can meet: 3 x 3 cells of side 2h, on two sides of a curtain
@@ -101,42 +101,44 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     loose_indices, loose_data, packed_indices, packed_data = work
     filled = np.zeros(n_unknown, np.int64)
     bc = np.zeros(n_unknown)
-    for a in numba.prange(n_active):
-        weighted = weight[a, -1] != 0.0
-        i = unknown[a]
-        if i < 0:
-            continue
-        start = room[i]
-        loose_indices[start] = i
-        pos = start + 1
-        diag = 0.0
-        # the tangent's pressure gradient is the fluid's; a wall unknown (paper walls) has none
-        gxa = gx[a] if a < gx.size else 0.0
-        gya = gy[a] if a < gy.size else 0.0
-        for k in range(count[a]):
-            b = table[a, k]
-            dx = x[a] - x[b]
-            dy = y[a] - y[b]
-            r2 = dx * dx + dy * dy
-            if not 1e-24 < r2 < 4.0 * h * h:
+    for block in numba.prange(n_blocks(n_active)):
+        dx, dy, r, w, dw = row_buffers(table)
+        for a in block_rows(block, 0, n_active):
+            weighted = weight[a, -1] != 0.0
+            i = unknown[a]
+            if i < 0:
                 continue
-            r = math.sqrt(r2)
-            rs = rho[a] + rho[b]
-            coef = -8.0 * m[a] * row_weight(weight, a, k, weighted) * m[b] * kernel_dwdr(r, h, kernel) / (r * rs * rs)
-            if mirrored[b]:
-                nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
-                bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx, dy, nx, ny, neumann, tangent)
-                continue
-            diag += coef
-            j = unknown[b]
-            if j >= 0:
-                loose_indices[pos] = j
-                loose_data[pos] = -coef
-                pos += 1
-            else:
-                bc[i] += coef * known[b]
-        loose_data[start] = diag
-        filled[i] = pos - start
+            start = room[i]
+            loose_indices[start] = i
+            pos = start + 1
+            diag = 0.0
+            # the tangent's pressure gradient is the fluid's; a wall unknown (paper walls) has none
+            gxa = gx[a] if a < gx.size else 0.0
+            gya = gy[a] if a < gy.size else 0.0
+            row_offsets(a, x, y, table, count, dx, dy)
+            row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
+            for k in range(count[a]):
+                b = table[a, k]
+                r2 = dx[k] * dx[k] + dy[k] * dy[k]
+                if not 1e-24 < r2 < 4.0 * h * h:
+                    continue
+                rs = rho[a] + rho[b]
+                coef = -8.0 * m[a] * row_weight(weight, a, k, weighted) * m[b] * dw[k] / (r[k] * rs * rs)
+                if mirrored[b]:
+                    nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
+                    bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx[k], dy[k], nx, ny, neumann,
+                                                         tangent)
+                    continue
+                diag += coef
+                j = unknown[b]
+                if j >= 0:
+                    loose_indices[pos] = j
+                    loose_data[pos] = -coef
+                    pos += 1
+                else:
+                    bc[i] += coef * known[b]
+            loose_data[start] = diag
+            filled[i] = pos - start
     indptr = np.zeros(n_unknown + 1, np.int64)
     for i in range(n_unknown):
         indptr[i + 1] = indptr[i] + filled[i]
