@@ -22,7 +22,7 @@ KERNELS = {"cubic": CUBIC, "wendland": WENDLAND}
 # Each branch's value is computed and one selected: the same expressions, so the same bits as
 # branches, and a loop over a row's pairs that calls one kernel on its own (``rows``) is
 # vectorised by LLVM (4 pairs an AVX2 instruction: the density pass on a captured paper
-# curtain step 17-18 -> 11 ns a pair, bit-identical).
+# curtain step 18.5 -> 12.5-12.9 ns a pair, bit-identical).
 
 
 @numba.njit(cache=True, inline="always")

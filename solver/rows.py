@@ -8,7 +8,7 @@ then |r_ab|, W and dW/dr are evaluated over the buffers in a loop of their own
 branches are selects, ``kernel``), and the pass sums its pairs in table order from the
 buffers. Every expression is the one the single loop evaluated, in the same order, so the
 result is the same to the last bit; the density pass on a captured paper-curtain step took
-11 ns a pair against 17-18 (``benchmarks/speed.py`` has the whole step).
+12.5-12.9 ns a pair against 18.5 (``benchmarks/pass_times.py`` times each pass).
 
 Passes work through their rows ``ROWS`` at a time, each block with its own buffers
 (``block_rows``): ``numba.prange`` over the blocks runs them on any number of threads, with
