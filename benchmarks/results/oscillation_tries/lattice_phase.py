@@ -53,23 +53,23 @@ print(f"d/{frac:g} eps {eps} imm {imm}: {t.size} steps, osc rms {wob.std():.4f} 
 fast = running_mean(t, net - running_mean(t, net, 0.5 * tau), 0.05 * tau)  # periods below ~tau/2: the lattice band
 print(f"  lattice band (tau/20 to tau/2): rms {fast.std():.4f} ({fast.std()/mean.max():.3f} of F_max)")
 for label, sig in (("tau/20-tau", wob), ("tau/20-tau/2", fast)):
-  w = (sig - sig.mean()) / sig.std()
-  print(f" correlations with the force's oscillation over {label}:")
-  for g, z in Z.items():
-      z = np.array(z)
-      a = np.abs(z)
-      # the lattice phase signal, smoothed like the force's oscillation
-      zr = running_mean(t, z.real, 0.05 * tau); zi = running_mean(t, z.imag, 0.05 * tau)
-      best = 0.0
-      for phi in np.linspace(0, np.pi, 36, endpoint=False):
-          s = zr * np.cos(phi) + zi * np.sin(phi)
-          if s.std() > 0:
-              best = max(best, abs(np.corrcoef(w, s)[0, 1]))
-      # the phase's rotation rate: periods per second
-      ph = np.unwrap(np.angle(z))
-      rate = (ph[-1] - ph[0]) / (2 * np.pi) / (t[-1] - t[0])
-      print(f"  {g:24s} |Z| mean {a.mean():.3f}  best |corr| with the oscillation {best:.2f}  "
-            f"lattice periods/s {rate:+.1f} (period {abs(1/rate)/tau if rate else 0:.3f} tau)")
+    w = (sig - sig.mean()) / sig.std()
+    print(f" correlations with the force's oscillation over {label}:")
+    for g, z in Z.items():
+        z = np.array(z)
+        a = np.abs(z)
+        # the lattice phase signal, smoothed like the force's oscillation
+        zr = running_mean(t, z.real, 0.05 * tau); zi = running_mean(t, z.imag, 0.05 * tau)
+        best = 0.0
+        for phi in np.linspace(0, np.pi, 36, endpoint=False):
+            s = zr * np.cos(phi) + zi * np.sin(phi)
+            if s.std() > 0:
+                best = max(best, abs(np.corrcoef(w, s)[0, 1]))
+        # the phase's rotation rate: periods per second
+        ph = np.unwrap(np.angle(z))
+        rate = (ph[-1] - ph[0]) / (2 * np.pi) / (t[-1] - t[0])
+        print(f"  {g:24s} |Z| mean {a.mean():.3f}  best |corr| with the oscillation {best:.2f}  "
+              f"lattice periods/s {rate:+.1f} (period {abs(1/rate)/tau if rate else 0:.3f} tau)")
 # the force oscillation's dominant period, each band
 f = np.fft.rfftfreq(t.size, np.mean(np.diff(t)))
 for label, sig, longest in (("tau/20-tau", wob, 1.0), ("tau/20-tau/2", fast, 0.5)):
