@@ -23,7 +23,7 @@ from solver import threads
 from solver.particles import build_particles
 from solver.step import ISPHState
 
-PASSES = ("density_and_divergence", "assemble_ppe", "pressure_gradient", "shift_particles", "build_neighbours",
+PASSES = ("summation_density", "assemble_ppe", "pressure_gradient", "shift_particles", "build_neighbours",
           "solve_pcg", "filter_surface_velocity", "surface_degree")
 
 

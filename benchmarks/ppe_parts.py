@@ -52,7 +52,8 @@ def ppe_parts(l0_fraction, epsilon, immersion, start, end, changes):
     def assemble_parts(*args):
         out = assemble(*args)
         without_walls = list(args)
-        without_walls[-3:] = [0.0, 0.0, ppe_work(args[-1][0].size)]  # neumann, tangent, fresh work arrays
+        # neumann, tangent, fresh work arrays, rho0, no divergence
+        without_walls[-5:] = [0.0, 0.0, ppe_work(args[-3][0].size), args[-2], args[-1][:0]]
         seen["dirichlet"] = assemble(*without_walls)[3].copy()
         seen["boundary"] = out[3].copy()
         seen["pull"] = np.zeros_like(out[3])

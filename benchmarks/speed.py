@@ -48,11 +48,11 @@ from solver.particles import build_particles
 from solver.step import ISPHState
 
 STAGES = {  # kernel -> stage
-    "build_neighbours": "neighbours", "predictor": "predictor", "wall_wetness": "density + divergence",
-    "density_and_divergence": "density + divergence", "assemble_ppe": "PPE assembly", "solve_pcg": "PPE solve",
+    "build_neighbours": "neighbours", "predictor": "predictor", "wall_wetness": "density",
+    "summation_density": "density", "assemble_ppe": "PPE assembly + divergence", "solve_pcg": "PPE solve",
     "coarse_aggregates": "PPE solve", "pressure_gradient": "gradient + corrector", "corrector": "gradient + corrector",
     "filter_surface_velocity": "filter + shifting", "shift_particles": "filter + shifting",
-    "wall_pressure": "wall pressure", "surface_degree": "PPE assembly",
+    "wall_pressure": "wall pressure", "surface_degree": "PPE assembly + divergence",
     "surface_height": "probes", "_column_heights": "probes", "face_force": "probes", "waterline_particle": "probes",
 }
 D = 0.2

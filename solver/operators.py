@@ -48,45 +48,34 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0,
 
 
 @threaded(parallel=True)
-def density_and_divergence(x, y, u, v, m, n_active, table, count, weight, h, kernel, wet, mirrored, rho0, rho, div,
-                           now, x0, y0, rho_now):
-    """One pass for the summation density, Eq. (12) (self term included), and the
-    velocity divergence of the "mixed" PPE source, for fluid and wall particles; with
-    ``now``, the same pass also sums the density at the positions (x0, y0) of r(t) into
-    ``rho_now`` (the mixed source's density error, ``Numerics.source``), over the same
-    pairs.
-
-    A boundary particle counts in the density with its wetness ``wet`` (1 for fluid): a
-    dry wall above the waterline must not make the fluid at the wall look deeper than it
-    is. The divergence is the difference form sum_b (m_b/rho0)(u_b - u_a) . grad_a W_ab
-    (exact for a uniform field, unlike the symmetric Eq. (15) near a free surface);
-    mirrored boundary particles move with a and drop out of it: the wall acts through the
-    PPE's Neumann condition instead."""
+def summation_density(x, y, m, n_active, table, count, weight, h, kernel, wet, rho, now, x0, y0, rho_now):
+    """The summation density, Eq. (12) (self term included), for fluid and wall particles;
+    with ``now``, the same pass also sums the density at the positions (x0, y0) of r(t)
+    into ``rho_now`` (the mixed source's density error, ``Numerics.source``), over the same
+    pairs. A boundary particle counts with its wetness ``wet`` (1 for fluid): a dry wall
+    above the waterline must not make the fluid at the wall look deeper than it is. (The
+    mixed source's velocity divergence is summed by ``pressure.assemble_ppe``, over the
+    pairs it reads already.)"""
     w0 = kernel_w(0.0, h, kernel)
     for block in numba.prange(n_blocks(n_active)):
-        dx, dy, r, w, dw = row_buffers(table)
+        dx, dy, _, w, _ = row_buffers(table)
         dx0, dy0, w_now = np.empty(table.shape[1]), np.empty(table.shape[1]), np.empty(table.shape[1])
         for a in block_rows(block, 0, n_active):
             weighted = weight[a, -1] != 0.0
             row_offsets(a, x, y, table, count, dx, dy)
-            row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
+            row_w(count[a], dx, dy, h, kernel, w)
             if now:
                 row_offsets(a, x0, y0, table, count, dx0, dy0)
                 row_w(count[a], dx0, dy0, h, kernel, w_now)
             s = m[a] * w0
             s0 = s
-            dv = 0.0
             for k in range(count[a]):
                 b = table[a, k]
                 mb = row_weight(weight, a, k, weighted) * m[b]
                 s += wet[b] * mb * w[k]
                 if now:
                     s0 += wet[b] * mb * w_now[k]
-                if not mirrored[b] and r[k] > 1e-12:
-                    f = mb * (1.0 / rho0) * dw[k] / r[k]
-                    dv += f * ((u[b] - u[a]) * dx[k] + (v[b] - v[a]) * dy[k])
             rho[a] = s
-            div[a] = dv
             if now:
                 rho_now[a] = s0
 

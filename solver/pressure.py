@@ -71,7 +71,7 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
 
 @threaded(parallel=True)
 def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight,
-                 h, kernel, unknown, n_unknown, known, neumann, tangent, work):
+                 h, kernel, unknown, n_unknown, known, neumann, tangent, work, rho0, div):
     """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
     in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
@@ -83,6 +83,13 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     (rho0/dt) u_t dx). Other known neighbours (the free surface) contribute A_ab known_b.
     A_ab carries the pair's weight (``neighbours.pair_weight``: below 1 only across a
     curtain's tip band), the same from either end, so the matrix stays symmetric.
+
+    With ``div`` of size ``n_active``, the same pass sums the velocity divergence of the
+    "mixed" PPE source into ``div[a]`` of each unknown a: the difference form sum_b
+    (m_b/rho0)(u*_b - u*_a) . grad_a W_ab (exact for a uniform field, unlike the symmetric
+    Eq. (15) near a free surface), over the pairs the row reads; the mirrored boundary
+    particles move with a and drop out of it: the wall acts through the Neumann condition
+    instead. (A pass of its own, beside the density, read the same pairs once more.)
 
     ``work`` = (int32, float64, int32, float64) arrays of at least n_unknown + the rows'
     pair counts entries (``ppe_work``), kept from step to step (indices and data are views
@@ -101,6 +108,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     loose_indices, loose_data, packed_indices, packed_data = work
     filled = np.zeros(n_unknown, np.int64)
     bc = np.zeros(n_unknown)
+    divergence = div.size == n_active
     for block in numba.prange(n_blocks(n_active)):
         dx, dy, r, w, dw = row_buffers(table)
         for a in block_rows(block, 0, n_active):
@@ -117,18 +125,23 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
             gya = gy[a] if a < gy.size else 0.0
             row_offsets(a, x, y, table, count, dx, dy)
             row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
+            dv = 0.0
             for k in range(count[a]):
                 b = table[a, k]
                 r2 = dx[k] * dx[k] + dy[k] * dy[k]
                 if not 1e-24 < r2 < 4.0 * h * h:
                     continue
                 rs = rho[a] + rho[b]
-                coef = -8.0 * m[a] * row_weight(weight, a, k, weighted) * m[b] * dw[k] / (r[k] * rs * rs)
+                wb = row_weight(weight, a, k, weighted)
+                coef = -8.0 * m[a] * wb * m[b] * dw[k] / (r[k] * rs * rs)
                 if mirrored[b]:
                     nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
                     bc[i] += wet[b] * coef * mirror_jump(us[a], vs[a], gxa, gya, dx[k], dy[k], nx, ny, neumann,
                                                          tangent)
                     continue
+                if divergence:
+                    f = wb * m[b] * (1.0 / rho0) * dw[k] / r[k]
+                    dv += f * ((us[b] - us[a]) * dx[k] + (vs[b] - vs[a]) * dy[k])
                 diag += coef
                 j = unknown[b]
                 if j >= 0:
@@ -139,6 +152,8 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
                     bc[i] += coef * known[b]
             loose_data[start] = diag
             filled[i] = pos - start
+            if divergence:
+                div[a] = dv
     indptr = np.zeros(n_unknown + 1, np.int64)
     for i in range(n_unknown):
         indptr[i + 1] = indptr[i] + filled[i]

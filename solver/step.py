@@ -8,8 +8,8 @@ import numpy as np
 
 from .kernel import kernel_w
 from .neighbours import MAX_NEIGHBOURS, build_neighbours, neighbour_table
-from .operators import (ANCHOR_RAMP, corrector, density_and_divergence, filter_surface_velocity, predictor,
-                        pressure_gradient, shift_particles, surface_degree, wall_pressure, wall_wetness)
+from .operators import (ANCHOR_RAMP, corrector, filter_surface_velocity, predictor, pressure_gradient, shift_particles,
+                        summation_density, surface_degree, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
 from .pressure import assemble_ppe, coarse_aggregates, ppe_work, solve_pcg, surface_penalty
 from .scene import Numerics
@@ -89,7 +89,7 @@ class ISPHState:
         self.rho_now = np.full(self.na, numerics.rho0)  # summation density at r(t): the PPE's density error
         self.xs, self.ys = self.x.copy(), self.y.copy()
         self.us, self.vs = self.u.copy(), self.v.copy()
-        self.div = np.zeros(self.na)
+        self.div = np.zeros(self.na)  # the mixed source's divergence, at the PPE's unknowns (``assemble_ppe``)
         self.table, self.weight = neighbour_table(self.na)
         self.count = np.zeros(self.na, np.int64)
         self.surface = np.zeros(self.na, bool)
@@ -162,9 +162,8 @@ class ISPHState:
         if not paper_walls:
             wall_wetness(self.ys, nf, na, self.table, self.count, self.l0, self.mirror, self.wet)
         mixed = num.source == "mixed"  # its density error is at r(t) (``Numerics.source``)
-        density_and_divergence(self.xs, self.ys, self.us, self.vs, self.m, na, self.table, self.count, self.weight, h,
-                               kern, self.wet, self.mirrored, num.rho0, self.rho, self.div, mixed, self.x, self.y,
-                               self.rho_now)
+        summation_density(self.xs, self.ys, self.m, na, self.table, self.count, self.weight, h, kern, self.wet, self.rho,
+                          mixed, self.x, self.y, self.rho_now)
         rho_a = self.rho[:na]
         surface_degree(self.xs, self.ys, self.rho, nf, self.table, self.count, self.mirrored,
                        (1.0 - num.surface_threshold) * num.rho0,
@@ -187,7 +186,7 @@ class ISPHState:
         indptr, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, kern, unknown, interior.size,
-            p, neumann, tangent, self.ppe_work)
+            p, neumann, tangent, self.ppe_work, num.rho0, self.div if mixed else self.div[:0])
         pulled = np.flatnonzero((self.degree > 0.0) & (self.degree < DIRICHLET_DEGREE))
         if pulled.size:
             surface_penalty(indptr, data, bc, unknown[pulled], self.degree[pulled],

@@ -9,9 +9,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 import solver
-from solver.kernel import CUBIC, KERNELS
+from solver.kernel import CUBIC, KERNELS, kernel_dwdr
 from solver.neighbours import build_neighbours, neighbour_table
-from solver.operators import ANCHOR_RAMP, density_and_divergence, pressure_gradient, surface_degree
+from solver.operators import ANCHOR_RAMP, pressure_gradient, summation_density, surface_degree
 from solver.particles import FLUID, build_particles
 from solver.pressure import assemble_ppe, coarse_aggregates, ppe_work, solve_pcg
 
@@ -40,9 +40,7 @@ def disordered(request):
     mirrored = p.kind != FLUID
     wet = np.ones(p.size)
     rho = np.full(p.size, num.rho0)
-    div = np.zeros(p.n_active)
-    density_and_divergence(x, y, p.u, p.v, p.m, p.n_active, table, count, weight, h, kern, wet, mirrored, num.rho0, rho,
-                           div, False, x, y, rho)
+    summation_density(x, y, p.m, p.n_active, table, count, weight, h, kern, wet, rho, False, x, y, rho)
     surface = rho[:p.n_active] < (1 - num.surface_threshold) * num.rho0
     surface[p.n_fluid:] = True
     interior = np.flatnonzero(~surface)
@@ -53,17 +51,20 @@ def disordered(request):
                 wet=wet, h=h, kernel=kern, interior=interior, unknown=unknown)
 
 
-def ppe_matrix(s, dt=1e-3):
+def ppe_matrix(s, dt=1e-3, velocity=None, div=None):
+    """The PPE of the state ``s`` at u* = ``velocity`` (still water's -g dt by default),
+    its divergence summed into ``div`` when given."""
     p, num = s["p"], s["scene"].numerics
     gx = np.zeros(p.n_fluid)
     gy = np.full(p.n_fluid, -num.gravity)
-    us, vs = np.zeros(p.size), np.full(p.size, -num.gravity * dt)
+    us, vs = velocity if velocity is not None else (np.zeros(p.size), np.full(p.size, -num.gravity * dt))
     known = num.rho0 * num.gravity * np.clip(D - s["y"], 0, None)
     indptr, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
                                              p.side, p.curtain, s["wet"], p.n_active, s["table"], s["count"],
                                              s["weight"], s["h"], s["kernel"], s["unknown"], s["interior"].size, known,
                                              num.rho0 / dt, num.rho0,
-                                             ppe_work(s["interior"].size + int(s["count"].sum())))
+                                             ppe_work(s["interior"].size + int(s["count"].sum())), num.rho0,
+                                             np.zeros(0) if div is None else div)
     n = s["interior"].size
     return sp.csr_matrix((data, indices, indptr), shape=(n, n)), indptr, indices, data, bc
 
@@ -152,6 +153,41 @@ def test_corrected_gradient_is_exact_for_a_linear_pressure(disordered):
     assert np.max(np.abs(sy[only_fluid] * num.rho0 - c)) > 0.01 * abs(c)
 
 
+def test_the_assembly_sums_the_divergence_of_a_linear_flow(disordered):
+    """The mixed source's divergence, summed by ``assemble_ppe`` over the pairs of each
+    unknown row: pair by pair here (numpy over the same table) it is
+    sum_b (m_b/rho0)(u*_b - u*_a) . grad_a W_ab without the mirrored wall particles; for
+    u* = (A x, B y) on the shaken particles it reads A + B where a row sees water only
+    (the kernel's first moment about 1 there; not exact, unlike the renormalised
+    gradient); the rows that are not unknowns are left as they were."""
+    s = disordered
+    p, num = s["p"], s["scene"].numerics
+    A, B = 0.8, -0.3
+    velocity = (A * s["x"], B * s["y"])
+    div = np.full(p.n_active, np.nan)
+    ppe_matrix(s, velocity=velocity, div=div)
+    interior = s["interior"]
+    assert np.isnan(np.delete(div, interior)).all()
+    table, count, x, y = s["table"], s["count"], s["x"], s["y"]
+    rows = np.repeat(interior, count[interior])
+    cols = np.concatenate([table[a, :count[a]] for a in interior])
+    weights = np.concatenate([s["weight"][a, :count[a]] if s["weight"][a, -1] else np.ones(count[a])
+                              for a in interior])
+    dx, dy = x[rows] - x[cols], y[rows] - y[cols]
+    r = np.hypot(dx, dy)
+    dwdr = np.array([kernel_dwdr(rk, s["h"], s["kernel"]) for rk in r])
+    term = np.where(s["mirrored"][cols], 0.0, weights * p.m[cols] / num.rho0 * dwdr / r
+                    * ((velocity[0][cols] - velocity[0][rows]) * dx + (velocity[1][cols] - velocity[1][rows]) * dy))
+    expected = np.bincount(np.searchsorted(interior, rows), term, interior.size)
+    np.testing.assert_allclose(div[interior], expected, rtol=1e-12, atol=1e-12 * (abs(A) + abs(B)))
+    only_fluid = np.array([np.all(table[a, :count[a]] < p.n_fluid) and s["rho"][a] > 0.999 * num.rho0
+                           for a in interior])
+    assert only_fluid.sum() > 50
+    ratio = div[interior[only_fluid]] / (A + B)
+    # shaken by 0.2 l0 the rows' moments scatter: each within 11-13% of 1, their mean within 0.4%
+    assert abs(ratio.mean() - 1.0) < 0.01 and np.abs(ratio - 1.0).max() < 0.2
+
+
 def test_curtain_walls_hold_back_only_the_water_they_bound(disordered):
     """Water streaming at U past a curtain in hydrostatic pressure: the projection's Neumann
     condition dP/dn = rho0 u*.n/dt must stop the flow into the seaward face (fluid beside
@@ -195,8 +231,8 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down(r
     table, weight = neighbour_table(p.n_active)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table, weight)
     rho = np.full(p.size, num.rho0)
-    density_and_divergence(p.x, p.y, p.u, p.v, p.m, p.n_active, table, count, weight, h, CUBIC, np.ones(p.size),
-                           p.kind != FLUID, num.rho0, rho, np.zeros(p.n_active), False, p.x, p.y, rho)
+    summation_density(p.x, p.y, p.m, p.n_active, table, count, weight, h, CUBIC, np.ones(p.size), rho, False, p.x, p.y,
+                      rho)
     loose, anchor = (1 - num.surface_threshold) * num.rho0, (1 - num.surface_anchor) * num.rho0
     degree = np.zeros(p.n_fluid)
 
