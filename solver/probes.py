@@ -19,12 +19,23 @@ from .kernel import kernel_w
 HALF_LEVEL_BISECTIONS = 30
 
 
+# a particle this far above or below a probe point (in h) is beyond the kernel's support
+# 2h even after the rounding of r / h: its term of a column sum is exactly 0
+BEYOND_SUPPORT = 2.0 * (1.0 + 1e-9)
+
+
 @numba.njit(cache=True)
 def _column_sum(xc, yc, vol, x0, y0, h, kernel):
+    """sum_b V_b W(r_b - (x0, y0)) over the column's particles, in their order; those
+    beyond the support in y are skipped, not evaluated (their terms are exactly 0, so the
+    sum is the same to the bit): a column 20 particles deep has ~8 within it."""
     s = 0.0
+    cut = BEYOND_SUPPORT * h
     for i in range(xc.size):
-        dx = xc[i] - x0
         dy = yc[i] - y0
+        if abs(dy) >= cut:
+            continue
+        dx = xc[i] - x0
         s += vol[i] * kernel_w(math.sqrt(dx * dx + dy * dy), h, kernel)
     return s
 
