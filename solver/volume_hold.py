@@ -32,7 +32,7 @@ from .particles import Particles
 from .probes import fluid_volume, lattice_sum
 from .scene import Numerics
 
-EVERY = 20     # steps from one measurement to the next (one takes ~3% of a paper-fidelity step's time)
+EVERY = 20     # steps from one measurement to the next (one takes ~1/5 of a paper-fidelity step: ~1% a step)
 SETTLE = 1.0   # tau = sqrt(d/g) before the first measurement, the reference
 LIMIT = 1e-3   # the largest excess of the target over rho0, a fraction (the swelling is ~3e-4)
 RATE = 1.5e-4  # the most it moves in a tau (the swelling's fastest: ~3e-4 in 3 tau)
