@@ -540,6 +540,24 @@ def test_the_time_step_speed_of_a_finer_spacing_follows_the_ladders_trend():
     assert wave_speed("wall", 40.0, {}) == WAVE_SPEED_PER_EPSILON["wall"]
 
 
+def test_a_study_hands_its_costliest_cases_to_the_workers_first(tmp_path, monkeypatch):
+    """The cases go to the workers by estimated cost, the largest first (here the larger
+    wave's: more steps), not in the grid's order, so that the cores idle less at the end."""
+    from workbench import runner
+    study = load_study(str(flume_study(tmp_path, eps="[0.1, 0.3, 0.2]")))
+    handed = []
+
+    def execute(todo, root, n_jobs, scheduler):
+        handed.extend(c.values["epsilon"] for c in todo)
+        return iter(())
+
+    monkeypatch.setattr(runner, "_execute", execute)
+    run_study(study, tmp_path, jobs=2, out=open(os.devnull, "w"))
+    costs = [estimate_cost(c)["core_seconds"] for c in study.cases]
+    assert [c.values["epsilon"] for c in study.cases] == [0.1, 0.3, 0.2] and costs[1] > costs[2] > costs[0]
+    assert handed == [0.3, 0.2, 0.1]
+
+
 def test_the_progress_bar_reads_its_eta_from_the_estimate_until_the_cases_have_moved(tmp_path):
     """Before any simulated time (the workers compiling) the work done is ~0 and a rate
     read from it is meaningless: the ETA is the estimated cost on the jobs, marked so;

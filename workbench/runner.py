@@ -128,12 +128,12 @@ class ProgressBar:
 
     RATE_FROM = 0.05
 
-    def __init__(self, root: Path, study: Study, todo: list, out=None, jobs: int = 1):
+    def __init__(self, root: Path, study: Study, todo: list, out=None, jobs: int = 1, cost: dict | None = None):
         self.root, self.study, self.todo, self.out = root, study, todo, out or sys.stderr
         self.jobs = max(1, jobs)
         self.done = self.failed = 0
         self.finished_ids: set = set()
-        self.cost = {c.case_id: estimate_cost(c)["core_seconds"] for c in todo}
+        self.cost = cost or estimated_costs(todo)
         self.started = _time.monotonic()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True)
@@ -184,6 +184,11 @@ class ProgressBar:
     def _loop(self):
         while not self._stop.wait(5.0 if not self.out.isatty() else 1.0):
             self.draw()
+
+
+def estimated_costs(cases: list) -> dict:
+    """Core-seconds by case id (``study.estimate_cost``)."""
+    return {c.case_id: estimate_cost(c)["core_seconds"] for c in cases}
 
 
 def statuses(root: Path, study: Study) -> dict:
@@ -342,10 +347,15 @@ def run_study(study: Study, root: Path, jobs: int | None = None, scheduler: str 
             write_summary(root, study)
             return []
         n_jobs = min(jobs or os.cpu_count() or 1, len(todo))
+        # the costliest cases first: the last to start is then a short one, and the cores
+        # idle less at the end (the paper's curtain cases, 224-345 s each: 1,177 s on two
+        # workers in this order against 1,218 s in the grid's)
+        cost = estimated_costs(todo)
+        todo = sorted(todo, key=lambda c: -cost[c.case_id])
         records = []
         try:
             with _stop_on_signals(in_process=n_jobs == 1 and not scheduler), \
-                    ProgressBar(root, study, todo, out, n_jobs) as bar:
+                    ProgressBar(root, study, todo, out, n_jobs, cost) as bar:
                 for record in _execute(todo, root, n_jobs, scheduler):
                     records.append(record)
                     bar.finished(record)
