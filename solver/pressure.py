@@ -227,26 +227,39 @@ def coarse_aggregates(x, y, curtain_x, size):
 @threaded(parallel=True)
 def _coarse_columns(indptr, indices, data, agg):
     """C = A P by rows (P: 1 where unknown i is in aggregate I): row i's entries summed by
-    the aggregate of their column, ``count[i]`` of them in ``cols[i]``, ``vals[i]``. A row's
-    neighbours lie within 2h, one cell, so it meets at most ``COARSE_WIDTH`` aggregates.
-    C gives A P e of a coarse vector e and P^T A y = C^T y without a product by A."""
+    the aggregate of their column, in the order the row meets them, ``count[i]`` of them
+    in ``cols[i]``, ``vals[i]`` (beyond ``count[i]`` unset). A row's neighbours lie within
+    2h, one cell, so it meets at most ``COARSE_WIDTH`` aggregates. C gives A P e of a
+    coarse vector e and P^T A y = C^T y without a product by A. A row meets its
+    neighbours cell by cell, so an aggregate's entries mostly come in runs, summed in a
+    register and stored at the run's end (summed in memory, each entry waited on the last
+    one's store: 2.2-2.4 against 1.9-2.0 ms on a paper step)."""
     n = indptr.size - 1
     count = np.zeros(n, np.int32)
     cols = np.empty((n, COARSE_WIDTH), np.int32)
-    vals = np.zeros((n, COARSE_WIDTH))
+    vals = np.empty((n, COARSE_WIDTH))
     for i in numba.prange(n):
         k = 0
         q = 0
+        last = -1
+        total = 0.0  # the sum so far of aggregate ``last``, the run's
         for p in range(indptr[i], indptr[i + 1]):
             a = agg[indices[p]]
-            if q == k or cols[i, q] != a:  # not the last entry's aggregate (neighbours come cell by cell)
+            if a != last:
+                if last >= 0:
+                    vals[i, q] = total
+                last = a
                 q = 0
                 while q < k and cols[i, q] != a:
                     q += 1
                 if q == k:
                     cols[i, k] = a
+                    vals[i, k] = 0.0
                     k += 1
-            vals[i, q] += data[p]
+                total = vals[i, q]
+            total += data[p]
+        if last >= 0:
+            vals[i, q] = total
         count[i] = k
     return count, cols, vals
 
