@@ -16,7 +16,7 @@ import numpy as np
 from .kernel import kernel_dwdr, kernel_w
 from .neighbours import row_weight
 from .pressure import mirror_jump, wall_axes
-from .rows import block_rows, n_blocks, row_buffers, row_kernel, row_offsets, row_w
+from .rows import block_rows, n_blocks, row_buffers, row_dwdr, row_offsets, row_w
 from .threads import threaded
 
 
@@ -58,7 +58,7 @@ def summation_density(x, y, m, n_active, table, count, weight, h, kernel, wet, r
     pairs it reads already.)"""
     w0 = kernel_w(0.0, h, kernel)
     for block in numba.prange(n_blocks(n_active)):
-        dx, dy, _, w, _ = row_buffers(table)
+        dx, dy, _, w = row_buffers(table)
         dx0, dy0, w_now = np.empty(table.shape[1]), np.empty(table.shape[1]), np.empty(table.shape[1])
         for a in block_rows(block, 0, n_active):
             weighted = weight[a, -1] != 0.0
@@ -186,7 +186,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
     summation density understates the water's. A ``mirrored`` boundary neighbour carries
     a's pressure continued by the PPE's boundary condition (``pressure.mirror_jump``)."""
     for block in numba.prange(n_blocks(n_fluid)):
-        dx, dy, r, w, dw = row_buffers(table)
+        dx, dy, r, dw = row_buffers(table)
         for a in block_rows(block, 0, n_fluid):
             weighted = weight[a, -1] != 0.0
             pa = p[a] / (rho[a] * rho[a])
@@ -199,7 +199,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
             myx = 0.0
             myy = 0.0
             row_offsets(a, x, y, table, count, dx, dy)
-            row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
+            row_dwdr(count[a], dx, dy, h, kernel, r, dw)
             for k in range(count[a]):
                 b = table[a, k]
                 if r[k] < 2.0 * h and r[k] > 1e-12:
@@ -296,7 +296,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, 
     dy_out = np.zeros(n_fluid)
     diff = coefficient * h * h
     for block in numba.prange(n_blocks(n_fluid)):
-        dx, dy, r, w, dw = row_buffers(table)
+        dx, dy, r, dw = row_buffers(table)
         for a in block_rows(block, 0, n_fluid):
             weighted = weight[a, -1] != 0.0
             if surface[a] or _beside_surface(a, table, count, n_fluid, surface):
@@ -304,7 +304,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, 
             gx = 0.0
             gy = 0.0
             row_offsets(a, x, y, table, count, dx, dy)
-            row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
+            row_dwdr(count[a], dx, dy, h, kernel, r, dw)
             for k in range(count[a]):
                 if r[k] < 2.0 * h and r[k] > 1e-12:
                     f = row_weight(weight, a, k, weighted) * m[table[a, k]] * (1.0 / rho0) * dw[k] / r[k]

@@ -33,7 +33,7 @@ import numba
 import numpy as np
 
 from .neighbours import row_weight
-from .rows import block_rows, n_blocks, row_buffers, row_kernel, row_offsets
+from .rows import block_rows, n_blocks, row_buffers, row_dwdr, row_offsets
 from .threads import threaded
 
 COARSE_WIDTH = 18  # aggregates a row of A can meet: 3 x 3 cells of side 2h, on two sides of a curtain
@@ -110,7 +110,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     bc = np.zeros(n_unknown)
     divergence = div.size == n_active
     for block in numba.prange(n_blocks(n_active)):
-        dx, dy, r, w, dw = row_buffers(table)
+        dx, dy, r, dw = row_buffers(table)
         for a in block_rows(block, 0, n_active):
             weighted = weight[a, -1] != 0.0
             i = unknown[a]
@@ -124,7 +124,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
             gxa = gx[a] if a < gx.size else 0.0
             gya = gy[a] if a < gy.size else 0.0
             row_offsets(a, x, y, table, count, dx, dy)
-            row_kernel(count[a], dx, dy, h, kernel, r, w, dw)
+            row_dwdr(count[a], dx, dy, h, kernel, r, dw)
             dv = 0.0
             for k in range(count[a]):
                 b = table[a, k]

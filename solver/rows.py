@@ -3,10 +3,11 @@
 A pass over the pairs reads, for each particle a, its row of neighbours b (``neighbours``).
 Gathering r_a - r_b from scattered b and evaluating the kernel in the same loop keeps that
 loop scalar; here the row's offsets are first gathered into work buffers (``row_offsets``),
-then |r_ab|, W and dW/dr are evaluated over the buffers in a loop of their own
-(``row_kernel``), which LLVM vectorises (four pairs an AVX2 instruction: the kernel's
-branches are selects, ``kernel``), and the pass sums its pairs in table order from the
-buffers. Every expression is the one the single loop evaluated, in the same order, so the
+then |r_ab| and dW/dr (``row_dwdr``), or W alone (``row_w``), are evaluated over the
+buffers in a loop of their own, which LLVM vectorises (four pairs an AVX2 instruction: the
+kernel's branches are selects, ``kernel``), and the pass sums its pairs in table order from
+the buffers. Each pass evaluates only what it sums: W for the density, dW/dr for the
+others. Every expression is the one the single loop evaluated, in the same order, so the
 result is the same to the last bit; the density pass on a captured paper-curtain step took
 12.5-12.9 ns a pair against 18.5 (``benchmarks/pass_times.py`` times each pass).
 
@@ -38,9 +39,10 @@ def block_rows(block, first, stop):
 
 @numba.njit(cache=True, inline="always")
 def row_buffers(table):
-    """Work buffers (dx, dy, r, w, dw) as long as a row of ``table``."""
+    """Work buffers (dx, dy, r, value) as long as a row of ``table``: the offsets, their
+    lengths and the kernel's value or derivative at them."""
     n = table.shape[1]
-    return np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    return np.empty(n), np.empty(n), np.empty(n), np.empty(n)
 
 
 @numba.njit(cache=True, inline="always")
@@ -54,26 +56,24 @@ def row_offsets(a, x, y, table, count, dx, dy):
 
 
 @numba.njit(cache=True, inline="always")
-def row_kernel(n, dx, dy, h, kind, r, w, dw):
-    """|r_ab|, W and dW/dr of the kernel ``kind`` over the first ``n`` offsets (a loop per
+def row_dwdr(n, dx, dy, h, kind, r, dw):
+    """|r_ab| and dW/dr of the kernel ``kind`` over the first ``n`` offsets (a loop per
     kernel, each of which LLVM vectorises)."""
     if kind == WENDLAND:
         for k in range(n):
             rk = math.sqrt(dx[k] * dx[k] + dy[k] * dy[k])
             r[k] = rk
-            w[k] = wendland_w(rk, h)
             dw[k] = wendland_dwdr(rk, h)
     else:
         for k in range(n):
             rk = math.sqrt(dx[k] * dx[k] + dy[k] * dy[k])
             r[k] = rk
-            w[k] = cubic_w(rk, h)
             dw[k] = cubic_dwdr(rk, h)
 
 
 @numba.njit(cache=True, inline="always")
 def row_w(n, dx, dy, h, kind, w):
-    """W alone of ``row_kernel``, for a sum that needs no gradient."""
+    """W of the kernel ``kind`` over the first ``n`` offsets, for a sum that needs no gradient."""
     if kind == WENDLAND:
         for k in range(n):
             w[k] = wendland_w(math.sqrt(dx[k] * dx[k] + dy[k] * dy[k]), h)
