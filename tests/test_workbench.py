@@ -1,4 +1,5 @@
 """Studies, case identity, resumable runs, failures, netCDF results and the CLI."""
+import io
 import json
 import os
 import signal
@@ -552,7 +553,7 @@ def test_a_study_hands_its_costliest_cases_to_the_workers_first(tmp_path, monkey
         return iter(())
 
     monkeypatch.setattr(runner, "_execute", execute)
-    run_study(study, tmp_path, jobs=2, out=open(os.devnull, "w"))
+    run_study(study, tmp_path, jobs=2, out=io.StringIO())
     costs = [estimate_cost(c)["core_seconds"] for c in study.cases]
     assert [c.values["epsilon"] for c in study.cases] == [0.1, 0.3, 0.2] and costs[1] > costs[2] > costs[0]
     assert handed == [0.3, 0.2, 0.1]
@@ -562,7 +563,6 @@ def test_the_progress_bar_reads_its_eta_from_the_estimate_until_the_cases_have_m
     """Before any simulated time (the workers compiling) the work done is ~0 and a rate
     read from it is meaningless: the ETA is the estimated cost on the jobs, marked so;
     once a twentieth of the work is done it is the rate's."""
-    import io
     from workbench.runner import PROGRESS_FILE, ProgressBar
     study = load_study(str(tiny(tmp_path)))
     out = io.StringIO()
