@@ -192,12 +192,8 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
             pa = p[a] / (rho[a] * rho[a])
             gxa = gx[a]
             gya = gy[a]
-            sx = 0.0
-            sy = 0.0
-            mxx = 0.0
-            mxy = 0.0
-            myx = 0.0
-            myy = 0.0
+            sx = sy = 0.0
+            mxx = mxy = myx = myy = 0.0  # the kernel's first moment (``renormalise``)
             row_offsets(a, x, y, table, count, dx, dy)
             row_dwdr(count[a], dx, dy, h, kernel, r, dw)
             for k in range(count[a]):
@@ -328,52 +324,46 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, ker
     lone surface particle no restoring force) is relaxed away."""
     du = np.zeros(n_fluid)
     dv = np.zeros(n_fluid)
-    for a in numba.prange(n_fluid):
-        weighted = weight[a, -1] != 0.0
-        if not surface[a]:
-            continue
-        su = 0.0
-        sv = 0.0
-        sw = 0.0
-        rx = 0.0
-        ry = 0.0
-        gux = 0.0
-        guy = 0.0
-        gvx = 0.0
-        gvy = 0.0
-        mxx = 0.0
-        mxy = 0.0
-        myx = 0.0
-        myy = 0.0
-        for k in range(count[a]):
-            b = table[a, k]
-            if b >= n_fluid:
+    for block in numba.prange(n_blocks(n_fluid)):
+        dx, dy, r, dwdr = row_buffers(table)
+        wk = np.empty(table.shape[1])
+        for a in block_rows(block, 0, n_fluid):
+            if not surface[a]:
                 continue
-            dx = x[a] - x[b]
-            dy = y[a] - y[b]
-            r = math.sqrt(dx * dx + dy * dy)
-            vb = row_weight(weight, a, k, weighted) * m[b] * (1.0 / rho0)
-            w = vb * kernel_w(r, h, kernel)
-            su += w * (u[b] - u[a])
-            sv += w * (v[b] - v[a])
-            sw += w
-            rx -= w * dx
-            ry -= w * dy
-            if r > 1e-12:
-                dw = vb * kernel_dwdr(r, h, kernel) / r
-                gux += (u[b] - u[a]) * dw * dx
-                guy += (u[b] - u[a]) * dw * dy
-                gvx += (v[b] - v[a]) * dw * dx
-                gvy += (v[b] - v[a]) * dw * dy
-                mxx -= dx * dx * dw
-                mxy -= dx * dy * dw
-                myx -= dy * dx * dw
-                myy -= dy * dy * dw
-        ux, uy, ok = renormalise(mxx, mxy, myx, myy, gux, guy)
-        vx, vy, _ = renormalise(mxx, mxy, myx, myy, gvx, gvy)
-        if sw > 0.0 and ok:
-            du[a] = strength * (su - ux * rx - uy * ry) / sw
-            dv[a] = strength * (sv - vx * rx - vy * ry) / sw
+            weighted = weight[a, -1] != 0.0
+            su = sv = sw = 0.0  # the Shepard sums
+            rx = ry = 0.0  # the offset of the neighbours' centroid
+            gux = guy = gvx = gvy = 0.0  # the velocity gradient
+            mxx = mxy = myx = myy = 0.0  # the kernel's first moment (``renormalise``)
+            row_offsets(a, x, y, table, count, dx, dy)
+            row_dwdr(count[a], dx, dy, h, kernel, r, dwdr)
+            row_w(count[a], dx, dy, h, kernel, wk)
+            for k in range(count[a]):
+                b = table[a, k]
+                if b >= n_fluid:
+                    continue
+                vb = row_weight(weight, a, k, weighted) * m[b] * (1.0 / rho0)
+                w = vb * wk[k]
+                su += w * (u[b] - u[a])
+                sv += w * (v[b] - v[a])
+                sw += w
+                rx -= w * dx[k]
+                ry -= w * dy[k]
+                if r[k] > 1e-12:
+                    dw = vb * dwdr[k] / r[k]
+                    gux += (u[b] - u[a]) * dw * dx[k]
+                    guy += (u[b] - u[a]) * dw * dy[k]
+                    gvx += (v[b] - v[a]) * dw * dx[k]
+                    gvy += (v[b] - v[a]) * dw * dy[k]
+                    mxx -= dx[k] * dx[k] * dw
+                    mxy -= dx[k] * dy[k] * dw
+                    myx -= dy[k] * dx[k] * dw
+                    myy -= dy[k] * dy[k] * dw
+            ux, uy, ok = renormalise(mxx, mxy, myx, myy, gux, guy)
+            vx, vy, _ = renormalise(mxx, mxy, myx, myy, gvx, gvy)
+            if sw > 0.0 and ok:
+                du[a] = strength * (su - ux * rx - uy * ry) / sw
+                dv[a] = strength * (sv - vx * rx - vy * ry) / sw
     for a in range(n_fluid):
         u[a] += du[a]
         v[a] += dv[a]
