@@ -59,7 +59,7 @@ def summation_density(x, y, m, n_active, table, count, weight, h, kernel, wet, r
     w0 = kernel_w(0.0, h, kernel)
     for block in numba.prange(n_blocks(n_active)):
         dx, dy, _, w = row_buffers(table)
-        dx0, dy0, w_now = np.empty(table.shape[1]), np.empty(table.shape[1]), np.empty(table.shape[1])
+        dx0, dy0, _, w_now = row_buffers(table)  # the same at r(t)
         for a in block_rows(block, 0, n_active):
             weighted = weight[a, -1] != 0.0
             row_offsets(a, x, y, table, count, dx, dy)
