@@ -185,7 +185,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
                     n_near += dx * dx + dy * dy < r2  # no branch: disordered water's in/out defeats prediction
             k = 0
             partial = 0.0
-            if abs(xa - curtain_x) >= radius + span and n_near <= max_nb:
+            if abs(xa - curtain_x) > radius * (1.0 + 1e-9) + span and n_near <= max_nb:  # (a margin for rounding)
                 # no curtain particle within reach, nor a pair across its plane: every weight is 1
                 for q in range(n_near):
                     b = order[near[q]]
