@@ -5,7 +5,7 @@ from dataclasses import replace
 import numpy as np
 
 import solver
-from solver.neighbours import build_neighbours, neighbour_table
+from solver.neighbours import build_neighbours, neighbour_table, pair_weight
 from solver.particles import build_particles
 from solver.step import ISPHState
 
@@ -40,6 +40,37 @@ def test_cell_list_finds_every_pair_within_the_kernel_away_from_the_curtain():
         r = np.hypot(p.x - p.x[a], p.y - p.y[a])
         brute = set(np.flatnonzero((r < radius) & (np.arange(p.x.size) != a)).tolist())
         assert {b for (i, b) in pairs if i == a} == brute
+
+
+
+def test_every_row_holds_exactly_its_pairs_within_reach_at_their_weights_in_disordered_water():
+    """Each row, near the curtain (weighed pair by pair) or away from it (taken at weight 1
+    without weighing), holds every particle within the kernel's reach at the weight
+    ``pair_weight`` gives it, and nothing else, in water shaken off its lattice."""
+    scene, p = curtain_particles(0.5)
+    l0, nf = scene.spacing, p.n_fluid
+    rng = np.random.default_rng(11)
+    x, y = p.x.copy(), p.y.copy()
+    x[:nf] += rng.uniform(-0.3, 0.3, nf) * l0
+    y[:nf] += rng.uniform(-0.3, 0.3, nf) * l0
+    shaken = replace(p, x=x, y=y)
+    radius, pairs = neighbour_pairs(scene, shaken)
+    num = scene.numerics
+    rows = {}
+    for (a, b), w in pairs.items():
+        rows.setdefault(a, {})[b] = w
+    near_curtain = 0
+    for a in range(p.n_active):
+        r2 = (x - x[a]) ** 2 + (y - y[a]) ** 2
+        expected = {}
+        for b in np.flatnonzero(r2 < radius * radius):
+            w = pair_weight(x[a], y[a], p.side[a], x[b], y[b], p.side[b], p.curtain_x, p.curtain_tip,
+                            num.tip_band * l0, num.tip_crossing * l0, np.inf)
+            if b != a and w > 0.0:
+                expected[int(b)] = w
+        assert rows.get(a, {}) == expected, a
+        near_curtain += abs(x[a] - p.curtain_x) < radius
+    assert near_curtain > 100  # rows weighed pair by pair were among them
 
 
 def crossing_heights(p, pairs):
