@@ -85,13 +85,13 @@ SUITE_KEYS = {"name": str, "description": str, "fidelity": str}
 PAPER_CURTAIN = dict(depth=0.2, length=10.0, curtain_x=4.0)
 # (particles per depth d/l0, us per particle-step) of whole runs on one thread each, two
 # at a time on the 2-core development machine, the paper's curtain cases with today's
-# solver (48fa38b, a quiet evening): the medians of the paper's cases rerun at d/20
-# (2.26-2.54, 2.42) and of a fresh clone's quick start at d/12 (1.94-1.98 leaving out the
-# two cases that compiled numba, 1.98), taken to d/10 along that slope; d/40 at
-# LADDER_STEP_COST_US' ratio to d/20 (1.19); interpolated log-log in between. On a slow day
-# the machine runs up to 1.7 times slower; a workspace's own done cases at a spacing
-# replace it.
-STEP_COST_US = ((10.0, 1.85), (20.0, 2.42), (40.0, 2.88))
+# solver (2faa3be and 443bb0e, the same bits; the small hours of 2026-12-18): the medians
+# of the paper's cases rerun at d/20 (2.06-2.29, 2.13) and of a fresh clone's quick start
+# at d/12 (1.78-1.83 leaving out the two cases that compiled numba, 1.815), taken to d/10
+# along that slope; d/40 at LADDER_STEP_COST_US' ratio to d/20 (1.19); interpolated
+# log-log in between. On a slow day the machine runs up to 1.7 times slower; a workspace's
+# own done cases at a spacing replace it.
+STEP_COST_US = ((10.0, 1.71), (20.0, 2.13), (40.0, 2.53))
 # the same of the solver and scheme the trade study's ladders ran (the defaults before
 # ef9188e, pinned in studies/resolution_tradeoff.toml; records of the paper runs and the
 # trade study, idle machine: 3.7-3.8 us at d/10, 6.0-6.1 at d/20; d/40 the benchmark's
