@@ -4,7 +4,7 @@ scaling with particle count and peak memory.
     python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2] [--repeat 1]
                                [--h-over-l0 2.0] [--kernel cubic] [--dummy-layers 3] [--viscosity 0]
                                [--ppe-tolerance 1e-4] [--density-relaxation 0.1]
-    python benchmarks/speed.py --ladder [--steps 10]
+    python benchmarks/speed.py --ladder [--steps 10] [--repeat 1]
 
 The first form times a whole ``solver.simulate`` run of about ``steps`` steps (probes and
 records included) of two scenes after a warm-up run (numba compiled and cached), at each
@@ -27,7 +27,10 @@ particles), one thread, each rung in a process of its own so that its peak memor
 own, and fits the per-step cost to N^k, N counted as every particle and as the fluid's
 alone: the dummy rows behind the walls have no neighbour row of their own and cost almost
 nothing per step, and they are 23% of the particles at d/10 but 4% at d/80, so the first
-fit's k carries that change of the geometry as well as the cost.
+fit's k carries that change of the geometry as well as the cost. With ``--repeat N`` each
+rung runs N times in its process and keeps the fastest (each run builds the scene again:
+at d/80 and beyond the set-ups take minutes). On 2026-12-18 the fastest of three agreed
+with single runs within 10% up to d/56 (1.56-2.53 against 1.67-2.61 us per particle-step).
 """
 from __future__ import annotations
 
@@ -106,17 +109,20 @@ def peak_mib():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def rung(per_depth, steps):
-    """One rung of the ladder, printed as JSON for the parent process."""
-    result, its, _ = measure(scenes(spacing=D / per_depth)["wall"], steps, 1, split=False)
+def rung(per_depth, steps, repeat):
+    """One rung of the ladder, the fastest of ``repeat`` runs, printed as JSON for the parent process."""
+    scene = scenes(spacing=D / per_depth)["wall"]
+    result, its, _ = min((measure(scene, steps, 1, split=False) for _ in range(repeat)),
+                         key=lambda run: run[0].us_per_particle_step)
     print(json.dumps({"per_depth": per_depth, "particles": result.n_particles, "fluid": result.n_fluid,
                       "us": result.us_per_particle_step, "its": its, "peak_mib": peak_mib()}))
 
 
-def ladder(steps):
+def ladder(steps, repeat):
     rows = []
     for per_depth in LADDER:
-        out = subprocess.run([sys.executable, __file__, "--rung", str(per_depth), "--steps", str(steps)],
+        out = subprocess.run([sys.executable, __file__, "--rung", str(per_depth), "--steps", str(steps),
+                              "--repeat", str(repeat)],
                              capture_output=True, text=True, check=True).stdout
         row = json.loads(out.strip().splitlines()[-1])
         rows.append(row)
@@ -154,9 +160,9 @@ def main():
     ap.add_argument("--rung", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.rung:
-        return rung(args.rung, args.steps)
+        return rung(args.rung, args.steps, args.repeat)
     if args.ladder:
-        return ladder(args.steps or 10)
+        return ladder(args.steps or 10, args.repeat)
     args.steps = args.steps or 60
     threads = [int(t) for t in args.threads.split(",")]
     numerics = solver.Numerics(h_over_l0=args.h_over_l0, kernel=args.kernel, dummy_layers=args.dummy_layers,
