@@ -130,9 +130,9 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     (in disordered water whether a candidate is in or out follows no pattern the branch
     predictor can learn: on a paper curtain's water at 1,500 steps the branch made the build
     8.7 ms against 6.1 on its initial lattice), then weighed; a row farther from the curtain's
-    plane than its particles' reach takes them all at weight 1. The same pairs in the same
-    order either way: the build 6.1 -> 4.2 ms on the initial lattice, 8.7 -> 4.8 at 1,500 steps
-    (one thread)."""
+    plane than the kernel's reach beyond the curtain's particles takes them all at weight 1
+    (every row of a scene without a curtain). The same pairs in the same order either way:
+    the build 6.1 -> 4.2 ms on the initial lattice, 8.7 -> 4.8 at 1,500 steps (one thread)."""
     n = x.size
     size = radius / CELLS_PER_RADIUS
     reach = CELLS_PER_RADIUS

@@ -42,7 +42,6 @@ def test_cell_list_finds_every_pair_within_the_kernel_away_from_the_curtain():
         assert {b for (i, b) in pairs if i == a} == brute
 
 
-
 def test_every_row_holds_exactly_its_pairs_within_reach_at_their_weights_in_disordered_water():
     """Each row, near the curtain (weighed pair by pair) or away from it (taken at weight 1
     without weighing), holds every particle within the kernel's reach at the weight
