@@ -22,22 +22,42 @@ reach past the curtain's body into the other face's water; water under the tip, 
 that water, would count both, unless the dummies there are weighted as the body they stand
 for (``solid``, ``Numerics.curtain_dummies``).
 """
+import math
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
 from .rows import block_rows, n_blocks
 from .threads import threaded
 
-MAX_NEIGHBOURS = 160
+# a row's room: twice the lattice's neighbours within 2h, pi (2h/l0)^2 (50 at the paper's
+# h = 2 l0; the most a paper curtain's row held was ~60)
+ROOM = 2.0
 # cells of side radius/2: the 5 x 5 about a particle's own, 6.25 radius^2, hold its candidates
 # (3 x 3 cells of side radius: 9 radius^2)
 CELLS_PER_RADIUS = 2
 
 
-def neighbour_table(n_rows):
-    """Empty (table, weight) for ``build_neighbours``: int32 indices (half the bytes of
-    int64 that every operator's pass over the pairs reads), MAX_NEIGHBOURS per row."""
-    return np.zeros((n_rows, MAX_NEIGHBOURS), np.int32), np.zeros((n_rows, MAX_NEIGHBOURS + 1))
+class PairWeights(NamedTuple):
+    """The pairs' weights (``pair_weight``) of the neighbour table's rows: ``partial[a]``
+    says whether a's row holds a weight below 1, and only those rows' ``values[a, k]``
+    are written and read (``row_weight``); every other pair weighs 1. The flags are an
+    array of their own, which each pass reads row after row: as a last column of
+    ``values`` they took a cache line of a row of 808 bytes each. A pass unpacks the two
+    arrays before its loop: written through the tuple inside numba's parallel loop, they
+    were left unchanged (the parallel form's rows all read as weight 1)."""
+    partial: np.ndarray  # bool, one per row
+    values: np.ndarray  # (rows, the table's width)
+
+
+def neighbour_table(n_rows, h_over_l0):
+    """Empty (table, PairWeights) for ``build_neighbours``: int32 indices (half the bytes of
+    int64 that every operator's pass over the pairs reads), ``ROOM`` times the lattice's
+    neighbours within 2h a row. (A fixed 160 made the table and weights of a paper curtain
+    40 MB; at d/40 every pass took 5-7% longer than with 100.)"""
+    width = int(math.ceil(ROOM * math.pi * (2.0 * h_over_l0) ** 2))
+    return np.zeros((n_rows, width), np.int32), PairWeights(np.zeros(n_rows, np.bool_), np.zeros((n_rows, width)))
 
 
 @numba.njit(cache=True, inline="always")
@@ -110,20 +130,20 @@ def _group_share(offset, crossing):
 
 
 @numba.njit(cache=True, inline="always")
-def row_weight(weight, a, k, weighted):
-    """The weight of a's k-th pair, where ``weighted`` = weight[a, -1] says whether a's row
-    holds any weight below 1 (``build_neighbours``)."""
-    return weight[a, k] if weighted else 1.0
+def row_weight(values, a, k, weighted):
+    """The weight of a's k-th pair, where ``weighted`` = partial[a] says whether a's row
+    holds any weight below 1 (``PairWeights``)."""
+    return values[a, k] if weighted else 1.0
 
 
 @threaded(parallel=True)
 def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossing, radius, table, weight,
                      solid=np.inf):
     """Fill ``table[a, :count[a]]`` with the neighbours of each active particle a (fluid and
-    wall) within ``radius`` and ``weight[a, :count[a]]`` with their ``pair_weight``; the
-    last column of ``weight`` (one wider than ``table``) is 1 where a's row holds a weight
-    below 1, else 0, so that the operators read the weights of those rows only
-    (``row_weight``), and only those rows' weights are written; returns ``(count, ok)``,
+    wall) within ``radius`` and ``weight`` (``PairWeights``) with their ``pair_weight``:
+    ``weight.partial[a]`` where a's row holds a weight below 1, and only those rows'
+    ``weight.values``, so that the operators read the weights of those rows only
+    (``row_weight``); returns ``(count, ok)``,
     ok False when a row overflowed (particles clumped together: a blow-up).
 
     A row is found in two stages: its candidates within ``radius`` listed without a branch
@@ -134,6 +154,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     (every row of a scene without a curtain). The same pairs in the same order either way:
     the build 6.1 -> 4.2 ms on the initial lattice, 8.7 -> 4.8 at 1,500 steps (one thread)."""
     n = x.size
+    partial_rows, values = weight  # the arrays themselves (``PairWeights``)
     size = radius / CELLS_PER_RADIUS
     reach = CELLS_PER_RADIUS
     xmin, ymin = x.min(), y.min()
@@ -184,7 +205,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
                     near[n_near] = j
                     n_near += dx * dx + dy * dy < r2  # no branch: disordered water's in/out defeats prediction
             k = 0
-            partial = 0.0
+            partial = False
             if abs(xa - curtain_x) > radius * (1.0 + 1e-9) + span and n_near <= max_nb:  # (a margin for rounding)
                 # no curtain particle within reach, nor a pair across its plane: every weight is 1
                 for q in range(n_near):
@@ -192,7 +213,7 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
                     table[a, k] = b
                     k += b != a
                 count[a] = k
-                weight[a, max_nb] = 0.0
+                partial_rows[a] = False
                 continue
             for q in range(n_near):
                 j = near[q]
@@ -205,12 +226,12 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
                         overflow[a] = True
                         break
                     table[a, k] = b
-                    if w < 1.0 and partial == 0.0:
-                        partial = 1.0
-                        weight[a, :k] = 1.0  # the row's weights so far, written once it needs them
-                    if partial != 0.0:
-                        weight[a, k] = w
+                    if w < 1.0 and not partial:
+                        partial = True
+                        values[a, :k] = 1.0  # the row's weights so far, written once it needs them
+                    if partial:
+                        values[a, k] = w
                     k += 1
             count[a] = k
-            weight[a, max_nb] = partial
+            partial_rows[a] = partial
     return count, not overflow.any()

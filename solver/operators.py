@@ -28,8 +28,9 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0,
     density factors differ from rho0 by the ~1% the projection allows; nu0 = 1e-6 m2/s
     makes the whole term small). Walls and dummies have u = 0 (no slip). With nu0 = 0 the
     pairs are not read (the term is zero): the step is cheaper by this pass."""
+    partial, values = weight  # the arrays themselves (``neighbours.PairWeights``)
     for a in numba.prange(n_fluid):
-        weighted = weight[a, -1] != 0.0
+        weighted = partial[a]
         ax = 0.0
         ay = -gravity
         for k in range(count[a] if nu > 0.0 else 0):
@@ -38,7 +39,7 @@ def predictor(x, y, u, v, m, n_fluid, table, count, weight, h, kernel, nu, rho0,
             dy = y[a] - y[b]
             r = math.sqrt(dx * dx + dy * dy)
             if r < 2.0 * h and r > 1e-12:
-                f = 2.0 * nu * row_weight(weight, a, k, weighted) * m[b] * (1.0 / rho0) * kernel_dwdr(r, h, kernel) / r
+                f = 2.0 * nu * row_weight(values, a, k, weighted) * m[b] * (1.0 / rho0) * kernel_dwdr(r, h, kernel) / r
                 ax += f * (u[a] - u[b])
                 ay += f * (v[a] - v[b])
         us[a] = u[a] + ax * dt
@@ -56,12 +57,13 @@ def summation_density(x, y, m, n_active, table, count, weight, h, kernel, wet, r
     above the waterline must not make the fluid at the wall look deeper than it is. (The
     mixed source's velocity divergence is summed by ``pressure.assemble_ppe``, over the
     pairs it reads already.)"""
+    partial, values = weight  # the arrays themselves (``neighbours.PairWeights``)
     w0 = kernel_w(0.0, h, kernel)
     for block in numba.prange(n_blocks(n_active)):
         dx, dy, _, w = row_buffers(table)
         dx0, dy0, _, w_now = row_buffers(table)  # the same at r(t)
         for a in block_rows(block, 0, n_active):
-            weighted = weight[a, -1] != 0.0
+            weighted = partial[a]
             row_offsets(a, x, y, table, count, dx, dy)
             row_w(count[a], dx, dy, h, kernel, w)
             if now:
@@ -71,7 +73,7 @@ def summation_density(x, y, m, n_active, table, count, weight, h, kernel, wet, r
             s0 = s
             for k in range(count[a]):
                 b = table[a, k]
-                mb = row_weight(weight, a, k, weighted) * m[b]
+                mb = row_weight(values, a, k, weighted) * m[b]
                 s += wet[b] * mb * w[k]
                 if now:
                     s0 += wet[b] * mb * w_now[k]
@@ -185,10 +187,11 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
     surface, where (14) supplies only about half of the hydrostatic support and the
     summation density understates the water's. A ``mirrored`` boundary neighbour carries
     a's pressure continued by the PPE's boundary condition (``pressure.mirror_jump``)."""
+    partial, values = weight  # the arrays themselves (``neighbours.PairWeights``)
     for block in numba.prange(n_blocks(n_fluid)):
         dx, dy, r, dw = row_buffers(table)
         for a in block_rows(block, 0, n_fluid):
-            weighted = weight[a, -1] != 0.0
+            weighted = partial[a]
             pa = p[a] / (rho[a] * rho[a])
             gxa = gx[a]
             gya = gy[a]
@@ -204,7 +207,7 @@ def pressure_gradient(x, y, p, m, rho, n_fluid, table, count, weight, h, kernel,
                     if mirrored[b]:
                         nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)
                         pb = p[a] + mirror_jump(us[a], vs[a], gxa, gya, dx[k], dy[k], nx, ny, neumann, tangent)
-                    mb = row_weight(weight, a, k, weighted) * m[b]
+                    mb = row_weight(values, a, k, weighted) * m[b]
                     if corrected:
                         vb = wet[b] * mb * (1.0 / rho0)
                         f = vb * (pb - p[a]) * dwr
@@ -253,9 +256,10 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, 
     force) average the water their faces bound, weighted by ``pressure.wall_axes``' share
     of the x axis: the water streaming under the tip, fast and low in pressure, is not
     pressing on a face."""
+    partial, values = weight  # the arrays themselves (``neighbours.PairWeights``)
     for k in numba.prange(walls.size):
         a = walls[k]
-        weighted = weight[a, -1] != 0.0
+        weighted = partial[a]
         s = 0.0
         ws = 0.0
         for j in range(count[a]):
@@ -264,7 +268,7 @@ def wall_pressure(x, y, p, gx, gy, n_fluid, walls, side, curtain, table, count, 
                 continue
             dx = x[a] - x[b]
             dy = y[a] - y[b]
-            w = row_weight(weight, a, j, weighted) * kernel_w(math.sqrt(dx * dx + dy * dy), h, kernel)
+            w = row_weight(values, a, j, weighted) * kernel_w(math.sqrt(dx * dx + dy * dy), h, kernel)
             if side[a] != 0:
                 w *= wall_axes(0.0, 0.0, side[a], x[b], y[b], curtain)[0]
             s += w * (p[b] + rho0 * (gx[b] * dx + gy[b] * dy))
@@ -288,13 +292,14 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, 
     sum_b (m_b/rho0) W_ab and D = coefficient * h^2, which moves particles from crowded to
     sparse regions and keeps the distribution regular. Particles on or next to the free
     surface, where grad C points out of the water, are left in place."""
+    partial, values = weight  # the arrays themselves (``neighbours.PairWeights``)
     dx_out = np.zeros(n_fluid)
     dy_out = np.zeros(n_fluid)
     diff = coefficient * h * h
     for block in numba.prange(n_blocks(n_fluid)):
         dx, dy, r, dw = row_buffers(table)
         for a in block_rows(block, 0, n_fluid):
-            weighted = weight[a, -1] != 0.0
+            weighted = partial[a]
             if surface[a] or _beside_surface(a, table, count, n_fluid, surface):
                 continue
             gx = 0.0
@@ -303,7 +308,7 @@ def shift_particles(x, y, m, n_fluid, table, count, weight, h, kernel, surface, 
             row_dwdr(count[a], dx, dy, h, kernel, r, dw)
             for k in range(count[a]):
                 if r[k] < 2.0 * h and r[k] > 1e-12:
-                    f = row_weight(weight, a, k, weighted) * m[table[a, k]] * (1.0 / rho0) * dw[k] / r[k]
+                    f = row_weight(values, a, k, weighted) * m[table[a, k]] * (1.0 / rho0) * dw[k] / r[k]
                     gx += f * dx[k]
                     gy += f * dy[k]
             dx_out[a] = -diff * gx
@@ -322,6 +327,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, ker
     unchanged; the particle-scale jitter that the free-surface pressure rule leaves
     undamped (its Dirichlet value follows the particle's own density, which gives a
     lone surface particle no restoring force) is relaxed away."""
+    partial, values = weight  # the arrays themselves (``neighbours.PairWeights``)
     du = np.zeros(n_fluid)
     dv = np.zeros(n_fluid)
     for block in numba.prange(n_blocks(n_fluid)):
@@ -330,7 +336,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, ker
         for a in block_rows(block, 0, n_fluid):
             if not surface[a]:
                 continue
-            weighted = weight[a, -1] != 0.0
+            weighted = partial[a]
             su = sv = sw = 0.0  # the Shepard sums
             rx = ry = 0.0  # the offset of the neighbours' centroid
             gux = guy = gvx = gvy = 0.0  # the velocity gradient
@@ -342,7 +348,7 @@ def filter_surface_velocity(x, y, u, v, m, n_fluid, table, count, weight, h, ker
                 b = table[a, k]
                 if b >= n_fluid:
                     continue
-                vb = row_weight(weight, a, k, weighted) * m[b] * (1.0 / rho0)
+                vb = row_weight(values, a, k, weighted) * m[b] * (1.0 / rho0)
                 w = vb * wk[k]
                 su += w * (u[b] - u[a])
                 sv += w * (v[b] - v[a])

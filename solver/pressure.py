@@ -97,6 +97,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     ~100 MB at fine) are page-faulted in again each step wherever glibc serves them from
     fresh pages, always above its 32 MiB ceiling for reusing freed blocks: a fine curtain
     run took 17,355 minor faults a step, 104-131 with the arrays kept."""
+    partial, values = weight  # the arrays themselves (``neighbours.PairWeights``)
     # one pass over the pairs into rows of room 1 + count[a] (the diagonal and every
     # neighbour), then the rows packed into CSR
     room = np.zeros(n_unknown + 1, np.int64)
@@ -112,7 +113,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     for block in numba.prange(n_blocks(n_active)):
         dx, dy, r, dw = row_buffers(table)
         for a in block_rows(block, 0, n_active):
-            weighted = weight[a, -1] != 0.0
+            weighted = partial[a]
             i = unknown[a]
             if i < 0:
                 continue
@@ -132,7 +133,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
                 if not 1e-24 < r2 < 4.0 * h * h:
                     continue
                 rs = rho[a] + rho[b]
-                wb = row_weight(weight, a, k, weighted)
+                wb = row_weight(values, a, k, weighted)
                 coef = -8.0 * m[a] * wb * m[b] * dw[k] / (r[k] * rs * rs)
                 if mirrored[b]:
                     nx, ny = wall_axes(normal[b, 0], normal[b, 1], side[b], x[a], y[a], curtain)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kernel import kernel_w
-from .neighbours import MAX_NEIGHBOURS, build_neighbours, neighbour_table
+from .neighbours import build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, filter_surface_velocity, predictor, pressure_gradient, shift_particles,
                         summation_density, surface_degree, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
@@ -90,7 +90,7 @@ class ISPHState:
         self.xs, self.ys = self.x.copy(), self.y.copy()
         self.us, self.vs = self.u.copy(), self.v.copy()
         self.div = np.zeros(self.na)  # the mixed source's divergence, at the PPE's unknowns (``assemble_ppe``)
-        self.table, self.weight = neighbour_table(self.na)
+        self.table, self.weight = neighbour_table(self.na, numerics.h_over_l0)
         self.count = np.zeros(self.na, np.int64)
         self.surface = np.zeros(self.na, bool)
         self.degree = np.zeros(self.nf)
@@ -137,7 +137,7 @@ class ISPHState:
                                           self.num.tip_band * self.l0, self.num.tip_crossing * self.l0, 2.0 * self.h,
                                           self.table, self.weight, self.solid)
         if not ok:
-            raise BlowUp(f"more than {MAX_NEIGHBOURS} neighbours around a particle: particles have clumped")
+            raise BlowUp(f"more than {self.table.shape[1]} neighbours around a particle: particles have clumped")
         self.fresh_table = False
 
     def advance(self, dt: float) -> StepInfo:

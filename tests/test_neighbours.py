@@ -24,11 +24,11 @@ def neighbour_pairs(scene, p, band=None):
     ``band`` (m)."""
     radius = 2.0 * scene.numerics.h_over_l0 * scene.spacing
     band = scene.numerics.tip_band * scene.spacing if band is None else band
-    table, weight = neighbour_table(p.x.size)
+    table, weight = neighbour_table(p.x.size, scene.numerics.h_over_l0)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, band,
                                  scene.numerics.tip_crossing * scene.spacing, radius, table, weight)
     assert ok
-    return radius, {(a, int(table[a, k])): weight[a, k] if weight[a, -1] else 1.0
+    return radius, {(a, int(table[a, k])): weight.values[a, k] if weight.partial[a] else 1.0
                     for a in range(p.n_active) for k in range(count[a])}
 
 

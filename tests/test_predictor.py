@@ -16,7 +16,7 @@ def _predict(nu, u):
     num, l0 = SCENE.numerics, SCENE.spacing
     h = num.h_over_l0 * l0
     p = build_particles(SCENE)
-    table, weight = neighbour_table(p.n_active)
+    table, weight = neighbour_table(p.n_active, num.h_over_l0)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h,
                                  table, weight)
     assert ok

@@ -33,7 +33,7 @@ def disordered(request):
     x, y = p.x.copy(), p.y.copy()
     x[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
     y[:p.n_fluid] += rng.uniform(-0.2, 0.2, p.n_fluid) * l0
-    table, weight = neighbour_table(p.n_active)
+    table, weight = neighbour_table(p.n_active, num.h_over_l0)
     count, ok = build_neighbours(x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, num.tip_band * l0,
                                  num.tip_crossing * l0, 2 * h, table, weight)
     assert ok
@@ -46,7 +46,7 @@ def disordered(request):
     interior = np.flatnonzero(~surface)
     unknown = np.full(p.size, -1, np.int64)
     unknown[interior] = np.arange(interior.size)
-    assert np.any((weight > 0) & (weight < 1))
+    assert np.any((weight.values > 0) & (weight.values < 1))
     return dict(scene=scene, p=p, x=x, y=y, table=table, count=count, weight=weight, rho=rho, mirrored=mirrored,
                 wet=wet, h=h, kernel=kern, interior=interior, unknown=unknown)
 
@@ -171,7 +171,7 @@ def test_the_assembly_sums_the_divergence_of_a_linear_flow(disordered):
     table, count, x, y = s["table"], s["count"], s["x"], s["y"]
     rows = np.repeat(interior, count[interior])
     cols = np.concatenate([table[a, :count[a]] for a in interior])
-    weights = np.concatenate([s["weight"][a, :count[a]] if s["weight"][a, -1] else np.ones(count[a])
+    weights = np.concatenate([s["weight"].values[a, :count[a]] if s["weight"].partial[a] else np.ones(count[a])
                               for a in interior])
     dx, dy = x[rows] - x[cols], y[rows] - y[cols]
     r = np.hypot(dx, dy)
@@ -228,7 +228,7 @@ def test_free_surface_flags_the_top_three_layers_and_not_light_water_deep_down(r
     num, l0 = scene.numerics, scene.spacing
     h = num.h_over_l0 * l0
     p = build_particles(scene)
-    table, weight = neighbour_table(p.n_active)
+    table, weight = neighbour_table(p.n_active, num.h_over_l0)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table, weight)
     rho = np.full(p.size, num.rho0)
     summation_density(p.x, p.y, p.m, p.n_active, table, count, weight, h, CUBIC, np.ones(p.size), rho, False, p.x, p.y,
@@ -261,7 +261,7 @@ def test_spray_that_sees_only_the_wall_is_a_surface_particle():
     spray = int(np.argmin(fluid_x - 10.0 * fluid_y))   # the top particle beside the left wall
     y = p.y.copy()
     y[spray] += 3.0 * h                                  # thrown up the wall's face
-    table, weight = neighbour_table(p.n_active)
+    table, weight = neighbour_table(p.n_active, num.h_over_l0)
     count, ok = build_neighbours(p.x, y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table,
                                  weight)
     mirrored = p.kind != FLUID
@@ -283,7 +283,7 @@ def test_a_particle_becomes_a_surface_particle_by_degrees_with_its_density():
     num, l0 = scene.numerics, scene.spacing
     p = build_particles(scene)
     h = num.h_over_l0 * l0
-    table, weight = neighbour_table(p.n_active)
+    table, weight = neighbour_table(p.n_active, num.h_over_l0)
     count, ok = build_neighbours(p.x, p.y, p.side, p.n_active, p.curtain_x, p.curtain_tip, 0.0, 0.0, 2 * h, table, weight)
     fluid_y = p.y[:p.n_fluid]
     third = int(np.argmin(np.abs(p.x[:p.n_fluid] - 0.5) + np.abs(fluid_y - (D - 2.5 * l0))))

@@ -79,7 +79,7 @@ def test_surface_filter_keeps_a_linear_flow_and_damps_jitter():
     n = x.size
     m = np.full(n, 1000.0 * L0 * L0)
     h = 2 * L0
-    table, weight = neighbour_table(n)
+    table, weight = neighbour_table(n, 2.0)
     count, ok = build_neighbours(x, y, np.zeros(n, np.int8), n, np.inf, np.inf, 0.0, 0.0, 2 * h, table, weight)
     assert ok
     surface = y > D - 2 * L0
