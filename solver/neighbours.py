@@ -32,7 +32,7 @@ from .rows import block_rows, n_blocks
 from .threads import threaded
 
 # a row's room: twice the lattice's neighbours within 2h, pi (2h/l0)^2 (50 at the paper's
-# h = 2 l0; the most a paper curtain's row held was ~60)
+# h = 2 l0; the fullest row of a whole draft curtain case at eps 0.6, d_immer/d 0.75 held 70)
 ROOM = 2.0
 # cells of side radius/2: the 5 x 5 about a particle's own, 6.25 radius^2, hold its candidates
 # (3 x 3 cells of side radius: 9 radius^2)
@@ -54,8 +54,10 @@ class PairWeights(NamedTuple):
 def neighbour_table(n_rows, h_over_l0):
     """Empty (table, PairWeights) for ``build_neighbours``: int32 indices (half the bytes of
     int64 that every operator's pass over the pairs reads), ``ROOM`` times the lattice's
-    neighbours within 2h a row. (A fixed 160 made the table and weights of a paper curtain
-    40 MB; at d/40 every pass took 5-7% longer than with 100.)"""
+    neighbours within 2h a row. (A fixed 160, with the flags in the weights' last column,
+    made the two 40 MB on a paper curtain, every page of the weights touched each step by
+    the flag written into every row; the wall's d/40 rung of ``benchmarks/speed.py
+    --ladder`` ran 5-7% slower than with 100.)"""
     width = int(math.ceil(ROOM * math.pi * (2.0 * h_over_l0) ** 2))
     return np.zeros((n_rows, width), np.int32), PairWeights(np.zeros(n_rows, np.bool_), np.zeros((n_rows, width)))
 
