@@ -43,10 +43,10 @@ class PairWeights(NamedTuple):
     """The pairs' weights (``pair_weight``) of the neighbour table's rows: ``partial[a]``
     says whether a's row holds a weight below 1, and only those rows' ``values[a, k]``
     are written and read (``row_weight``); every other pair weighs 1. The flags are an
-    array of their own, which each pass reads row after row: as a last column of
-    ``values`` they took a cache line of a row of 808 bytes each. A pass unpacks the two
-    arrays before its loop: written through the tuple inside numba's parallel loop, they
-    were left unchanged (the parallel form's rows all read as weight 1)."""
+    array of their own, which each pass reads row after row: as a last column of the
+    weights (161 a row) they took a cache line of each 1,288-byte row. A pass unpacks the
+    two arrays before its loop: written through the tuple inside numba's parallel loop,
+    they were left unchanged (the parallel form's rows all read as weight 1)."""
     partial: np.ndarray  # bool, one per row
     values: np.ndarray  # (rows, the table's width)
 
