@@ -55,7 +55,7 @@ def neighbour_table(n_rows, h_over_l0):
     """Empty (table, PairWeights) for ``build_neighbours``: int32 indices (half the bytes of
     int64 that every operator's pass over the pairs reads), ``ROOM`` times the lattice's
     neighbours within 2h a row. (A fixed 160, with the flags in the weights' last column,
-    made the two 40 MB on a paper curtain, every page of the weights touched each step by
+    made the two 34 MB on a paper curtain, every page of the weights touched each step by
     the flag written into every row; the wall's d/40 rung of ``benchmarks/speed.py
     --ladder`` ran 5-7% slower than with 100.)"""
     width = int(math.ceil(ROOM * math.pi * (2.0 * h_over_l0) ** 2))
