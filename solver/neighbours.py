@@ -145,8 +145,8 @@ def build_neighbours(x, y, side, n_active, curtain_x, curtain_tip, band, crossin
     wall) within ``radius`` and ``weight`` (``PairWeights``) with their ``pair_weight``:
     ``weight.partial[a]`` where a's row holds a weight below 1, and only those rows'
     ``weight.values``, so that the operators read the weights of those rows only
-    (``row_weight``); returns ``(count, ok)``,
-    ok False when a row overflowed (particles clumped together: a blow-up).
+    (``row_weight``). Returns ``(count, ok)``, ok False when a row overflowed (particles
+    clumped together: a blow-up).
 
     A row is found in two stages: its candidates within ``radius`` listed without a branch
     (in disordered water whether a candidate is in or out follows no pattern the branch
