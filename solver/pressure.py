@@ -176,6 +176,75 @@ def ppe_work(size, work=None):
     return np.empty(size, np.int32), np.empty(size), np.empty(size, np.int32), np.empty(size)
 
 
+@numba.njit(cache=True)
+def dirichlet_nodes(degree, rho, n_fluid, count, dirichlet, wall_light, layer, surface, unknown, p):
+    """The PPE's Dirichlet nodes and unknowns of a step, in one pass over the active particles.
+
+    A fluid particle of surface degree (``operators.surface_degree``) >= ``dirichlet`` is a
+    free-surface node at its surface pressure, a wall particle one when its density is below
+    ``wall_light`` (the paper's walls, section 4.2; inf: every wall particle is boundary).
+    Fills ``surface`` (one per active particle), ``unknown`` (the row of each unknown, -1
+    for the rest of the active particles) and ``p`` (0 at a surface node, the fluid's at
+    their surface pressure, ``surface_pressure``). Returns (the unknowns' particles, the
+    entries the PPE's rows need, and for the fluid particles of degree 0 < s < ``dirichlet``
+    that ``surface_penalty`` pulls: their rows, degrees and surface pressures)."""
+    n_active = surface.size
+    interior = np.empty(n_active, np.int64)
+    top = np.empty(n_fluid, np.int64)  # the fluid's surface nodes
+    pulled = np.empty(n_fluid, np.int64)
+    n, entries, n_top, n_pulled = 0, 0, 0, 0
+    for a in range(n_active):
+        s = degree[a] if a < n_fluid else 0.0
+        surface[a] = s >= dirichlet if a < n_fluid else rho[a] < wall_light
+        if surface[a]:
+            p[a] = 0.0
+            unknown[a] = -1
+            if a < n_fluid:
+                top[n_top] = a
+                n_top += 1
+        else:
+            unknown[a] = n
+            interior[n] = a
+            n += 1
+            entries += count[a] + 1
+            if s > 0.0:
+                pulled[n_pulled] = a
+                n_pulled += 1
+    top, pulled = top[:n_top], pulled[:n_pulled]
+    p[top] = surface_pressure(rho[top], layer)
+    return interior[:n], entries, unknown[pulled], degree[pulled], surface_pressure(rho[pulled], layer)
+
+
+@numba.njit(cache=True)
+def surface_pressure(rho, layer):
+    """The pressure of free-surface particles of densities ``rho``: ``layer`` = (densities,
+    depths, rho0 g) of ``step.SurfaceLayer``'s table, rho0 g times the depth below a flat
+    surface at which a half lattice has that density (0 above it); an empty table, 0."""
+    densities, depths, rho0_g = layer
+    if densities.size == 0:
+        return np.zeros(rho.size)
+    return rho0_g * np.maximum(np.interp(rho, densities, depths), 0.0)
+
+
+@numba.njit(cache=True)
+def ppe_source(interior, m, rho, target, relaxation, scale, bc, div, dt, p, x, y):
+    """The right-hand side of Eq. (16) at the unknowns ``interior``: relaxation m_a (rho_a -
+    target) / scale + the boundary terms ``bc``, less m_a div_a / dt of the mixed source
+    when ``div`` has a value per active particle (``Numerics.source``); with the warm
+    start (the pressure of the step before) and the unknowns' positions (for
+    ``coarse_aggregates``)."""
+    n = interior.size
+    rhs, start, xi, yi = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    mixed = div.size > 0
+    for i in range(n):
+        a = interior[i]
+        rhs[i] = relaxation * m[a] * (rho[a] - target) / scale + bc[i]
+        if mixed:
+            rhs[i] -= m[a] * div[a] / dt
+        start[i], xi[i], yi[i] = p[a], x[a], y[a]
+    return rhs, start, xi, yi
+
+
 def surface_penalty(indptr, data, bc, rows, degree, target):
     """Pull the unknowns ``rows`` of surface degree 0 < s < 1 (``operators.surface_degree``)
     towards their surface pressure ``target``: row i gains s/(1 - s) D_i (P_i - target), D_i

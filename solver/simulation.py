@@ -8,6 +8,7 @@ from __future__ import annotations
 import time as _time
 from dataclasses import asdict, dataclass, field
 
+import numba
 import numpy as np
 
 from .particles import LEE_FACE, SEAWARD_FACE, build_particles
@@ -66,6 +67,22 @@ def _settings(scene: Scene) -> dict:
         s["immersion"] = scene.structure.immersion
         s["immersion_effective"] = 1.0 - scene.curtain_tip / scene.depth
     return s
+
+
+@numba.njit(cache=True)
+def _health(x, y, u, v, p, n_fluid):
+    """The blow-up checks' numbers in one pass: whether every velocity and pressure is
+    finite, the fluid's largest u^2 + v^2, and its extent (x min, x max, y min)."""
+    finite = True
+    speed2, x_min, x_max, y_min = 0.0, np.inf, -np.inf, np.inf
+    for i in range(n_fluid):
+        s = u[i] * u[i] + v[i] * v[i]
+        finite &= np.isfinite(s)
+        speed2 = max(speed2, s)
+        x_min, x_max, y_min = min(x_min, x[i]), max(x_max, x[i]), min(y_min, y[i])
+    for i in range(p.size):
+        finite &= np.isfinite(p[i])
+    return finite, speed2, x_min, x_max, y_min
 
 
 def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) -> Result:
@@ -133,13 +150,13 @@ def simulate(scene: Scene, duration: float, progress=None, snapshot_times=()) ->
                 dt = remaining / np.ceil(remaining / dt)
             info = state.advance(dt)
             t, steps = state.time, state.steps
-            xf, yf = state.x[:nf], state.y[:nf]
-            speed = np.sqrt(np.max(state.u[:nf] ** 2 + state.v[:nf] ** 2))
-            if not (np.isfinite(speed) and np.all(np.isfinite(state.p))):
+            finite, speed2, x_min, x_max, y_min = _health(state.x, state.y, state.u, state.v, state.p, nf)
+            if not finite:
                 raise BlowUp("NaN or infinite velocity or pressure")
+            speed = np.sqrt(speed2)
             if speed > MAX_SPEED * np.sqrt(g * d):
                 raise BlowUp(f"particle speed {speed:.3g} m/s exceeds {MAX_SPEED:g} sqrt(g d)")
-            if xf.min() < x_lo or xf.max() > x_hi or yf.min() < -l0:
+            if x_min < x_lo or x_max > x_hi or y_min < -l0:
                 raise BlowUp("fluid particles left the flume through a wall")
             record(t, info.ppe_iterations)
             if progress is not None:

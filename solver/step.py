@@ -11,7 +11,8 @@ from .neighbours import build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, filter_surface_velocity, predictor, pressure_gradient, shift_particles,
                         summation_density, surface_degree, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
-from .pressure import assemble_ppe, coarse_aggregates, ppe_work, solve_pcg, surface_penalty
+from .pressure import (assemble_ppe, coarse_aggregates, dirichlet_nodes, ppe_source, ppe_work, solve_pcg,
+                       surface_penalty)
 from .scene import Numerics
 from .volume_hold import VolumeHold
 
@@ -31,12 +32,13 @@ class StepInfo:
 
 
 class SurfaceLayer:
-    """Pressure of a free-surface particle from its density: the hydrostatic pressure
-    rho0 g delta at the depth delta below a flat free surface where a half lattice has the
-    particle's summation density. With h = 2 l0 the density threshold (paper 4.2) flags
-    the top two layers; P = 0 there would misplace the free surface ~1.5 l0 too deep and
-    offset every pressure below it (the SPH Laplacian is inconsistent on truncated
-    kernels, so those layers must stay Dirichlet nodes)."""
+    """Pressure of a free-surface particle from its density (``pressure.surface_pressure``
+    reads ``table``): the hydrostatic pressure rho0 g delta at the depth delta below a
+    flat free surface where a half lattice has the particle's summation density. With
+    h = 2 l0 the density threshold (paper 4.2) flags the top two layers; P = 0 there would
+    misplace the free surface ~1.5 l0 too deep and offset every pressure below it (the SPH
+    Laplacian is inconsistent on truncated kernels, so those layers must stay Dirichlet
+    nodes)."""
 
     def __init__(self, l0, h, mass, numerics):
         depth = np.linspace(-2.0 * h, 2.0 * h, 161)
@@ -47,16 +49,11 @@ class SurfaceLayer:
             xx, yy = np.meshgrid(cols + ox, rows, indexing="ij")
             r = np.hypot(xx[None], yy[None] - depth[:, None, None])
             dens += mass * np.vectorize(kernel_w)(r, h, numerics.kernel_kind).sum(axis=(1, 2)) / 4.0
-        self._rho = dens
-        self._depth = depth
-        self._rho0_g = numerics.rho0 * numerics.gravity
+        self.table = (dens, depth, numerics.rho0 * numerics.gravity)  # for ``pressure.surface_pressure``
 
     def depth(self, rho):
         """Depth below a flat free surface at which a half lattice has density ``rho``."""
-        return np.interp(rho, self._rho, self._depth)
-
-    def pressure(self, rho):
-        return self._rho0_g * np.clip(self.depth(rho), 0.0, None)
+        return np.interp(rho, self.table[0], self.table[1])
 
 
 class ISPHState:
@@ -101,6 +98,10 @@ class ISPHState:
         self.wall_out = np.zeros(particles.n_wall)
         self.mirrored = self.kind == DUMMY if numerics.walls == "ppe" else self.kind != FLUID
         self.surface_layer = SurfaceLayer(l0, self.h, float(self.m[self.nf]), numerics)
+        # its table for the Dirichlet nodes' pressure (``Numerics.surface_pressure``; empty: P = 0)
+        self.layer = (self.surface_layer.table if numerics.surface_pressure == "hydrostatic"
+                      else (np.zeros(0), np.zeros(0), 0.0))
+        self.unknown = np.full(n, -1, np.int64)  # each active particle's PPE row (``pressure.dirichlet_nodes``)
         self.wet = np.ones(n)
         self.ppe_work = None
         self.time = 0.0  # s since the start
@@ -124,12 +125,6 @@ class ISPHState:
         order = np.argsort(key, kind="stable")
         for arr in (self.x, self.y, self.u, self.v, self.p, self.m, self.rho, self.gx, self.gy):
             arr[:nf] = arr[:nf][order]
-
-    def _surface_pressure(self, rho):
-        """The pressure of a free-surface particle of density ``rho`` (``Numerics.surface_pressure``)."""
-        if self.num.surface_pressure == "hydrostatic":
-            return self.surface_layer.pressure(rho)
-        return np.zeros_like(rho)
 
     def _neighbours(self, x, y):
         parts = self.p_
@@ -164,40 +159,28 @@ class ISPHState:
         mixed = num.source == "mixed"  # its density error is at r(t) (``Numerics.source``)
         summation_density(self.xs, self.ys, self.m, na, self.table, self.count, self.weight, h, kern, self.wet, self.rho,
                           mixed, self.x, self.y, self.rho_now)
-        rho_a = self.rho[:na]
         surface_degree(self.xs, self.ys, self.rho, nf, self.table, self.count, self.mirrored,
                        (1.0 - num.surface_threshold) * num.rho0,
                        (1.0 - max(num.surface_anchor, num.surface_threshold)) * num.rho0, num.surface_ramp * num.rho0,
                        ANCHOR_RAMP * num.rho0, self.l0, self.degree)
-        self.surface[:nf] = self.degree >= DIRICHLET_DEGREE
-        if paper_walls:
-            self.surface[nf:] = rho_a[nf:] < (1.0 - num.surface_threshold) * num.rho0
-        else:
-            self.surface[nf:] = True  # wall particles are boundary, not unknowns
-        interior = np.flatnonzero(~self.surface)
-        unknown = np.full(self.x.size, -1, np.int64)
-        unknown[interior] = np.arange(interior.size)
-
-        p = self.p
-        p[:na] = np.where(self.surface, 0.0, p[:na])
-        fluid_surface = np.flatnonzero(self.surface[:nf])
-        p[fluid_surface] = self._surface_pressure(rho_a[fluid_surface])
-        self.ppe_work = ppe_work(interior.size + int(self.count[interior].sum()), self.ppe_work)
+        # wall particles are boundary, not unknowns, but for the paper's walls' light ones
+        wall_light = (1.0 - num.surface_threshold) * num.rho0 if paper_walls else np.inf
+        p, unknown = self.p, self.unknown
+        interior, entries, pulled, pull, target = dirichlet_nodes(self.degree, self.rho, nf, self.count,
+                                                                  DIRICHLET_DEGREE, wall_light, self.layer,
+                                                                  self.surface, unknown, p)
+        self.ppe_work = ppe_work(entries, self.ppe_work)
         indptr, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, kern, unknown, interior.size,
             p, neumann, tangent, self.ppe_work, num.rho0, self.div if mixed else self.div[:0])
-        pulled = np.flatnonzero((self.degree > 0.0) & (self.degree < DIRICHLET_DEGREE))
         if pulled.size:
-            surface_penalty(indptr, data, bc, unknown[pulled], self.degree[pulled],
-                            self._surface_pressure(rho_a[pulled]))
-        m_i, rho_i = self.m[interior], (self.rho_now if mixed else self.rho)[interior]
+            surface_penalty(indptr, data, bc, pulled, pull, target)
         relaxation = num.density_relaxation * (rate if mixed else 1.0)  # Eq. (10) itself is not a relaxation
-        rhs = relaxation * m_i * (rho_i - self.volume_hold.target) / (num.rho0 * dt * dt) + bc
-        if mixed:
-            rhs -= m_i * self.div[interior] / dt
-        solution = np.ascontiguousarray(p[interior])
-        agg, n_coarse = coarse_aggregates(self.xs[interior], self.ys[interior], self.p_.curtain_x, 2.0 * h)
+        rhs, solution, xi, yi = ppe_source(interior, self.m, self.rho_now if mixed else self.rho,
+                                           self.volume_hold.target, relaxation, num.rho0 * dt * dt, bc,
+                                           self.div if mixed else self.div[:0], dt, p, self.xs, self.ys)
+        agg, n_coarse = coarse_aggregates(xi, yi, self.p_.curtain_x, 2.0 * h)
         its, res = solve_pcg(indptr, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations, agg,
                              n_coarse)
         if its > num.ppe_max_iterations or not np.isfinite(res):
