@@ -28,7 +28,6 @@ class BlowUp(RuntimeError):
 class StepInfo:
     ppe_iterations: int
     ppe_residual: float
-    n_surface: int
 
 
 class SurfaceLayer:
@@ -208,4 +207,4 @@ class ISPHState:
                           self.count, self.weight, h, kern, num.rho0, self.wall_out)
             p[walls] = self.wall_out
         self.time += dt
-        return StepInfo(its, res, int(self.surface[:nf].sum()))
+        return StepInfo(its, res)
