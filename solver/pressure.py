@@ -177,20 +177,22 @@ def ppe_work(size, work=None):
 
 
 @numba.njit(cache=True)
-def dirichlet_nodes(degree, rho, n_fluid, count, dirichlet, wall_light, layer, surface, unknown, p):
-    """The PPE's Dirichlet nodes and unknowns of a step, in one pass over the active particles.
+def dirichlet_nodes(degree, rho, n_fluid, count, dirichlet, wall_light, surface, unknown, p):
+    """The PPE's Dirichlet nodes and unknowns of a step (Eq. 16, paper section 4.2), in one
+    pass over the active particles.
 
     A fluid particle of surface degree (``operators.surface_degree``) >= ``dirichlet`` is a
-    free-surface node at its surface pressure, a wall particle one when its density is below
-    ``wall_light`` (the paper's walls, section 4.2; inf: every wall particle is boundary).
-    Fills ``surface`` (one per active particle), ``unknown`` (the row of each unknown, -1
-    for the rest of the active particles) and ``p`` (0 at a surface node, the fluid's at
-    their surface pressure, ``surface_pressure``). Returns (the unknowns' particles, the
-    entries the PPE's rows need, and for the fluid particles of degree 0 < s < ``dirichlet``
-    that ``surface_penalty`` pulls: their rows, degrees and surface pressures)."""
+    free-surface node, a wall particle one when its density is below ``wall_light`` (the
+    paper's walls; inf: every wall particle is boundary). Fills ``surface`` (one per active
+    particle), ``unknown`` (the row of each unknown, -1 for the rest of the active
+    particles) and ``p`` (0 at a surface node). Returns the unknowns' particles, the
+    entries the PPE's rows need, the fluid's surface nodes (whose surface pressure the
+    caller sets) and the fluid particles of degree 0 < s < ``dirichlet`` that
+    ``surface_penalty`` pulls. (Plain loops: numba's fancy indexing and np.interp
+    compiled for ~6 s a process.)"""
     n_active = surface.size
     interior = np.empty(n_active, np.int64)
-    top = np.empty(n_fluid, np.int64)  # the fluid's surface nodes
+    top = np.empty(n_fluid, np.int64)
     pulled = np.empty(n_fluid, np.int64)
     n, entries, n_top, n_pulled = 0, 0, 0, 0
     for a in range(n_active):
@@ -210,20 +212,7 @@ def dirichlet_nodes(degree, rho, n_fluid, count, dirichlet, wall_light, layer, s
             if s > 0.0:
                 pulled[n_pulled] = a
                 n_pulled += 1
-    top, pulled = top[:n_top], pulled[:n_pulled]
-    p[top] = surface_pressure(rho[top], layer)
-    return interior[:n], entries, unknown[pulled], degree[pulled], surface_pressure(rho[pulled], layer)
-
-
-@numba.njit(cache=True)
-def surface_pressure(rho, layer):
-    """The pressure of free-surface particles of densities ``rho``: ``layer`` = (densities,
-    depths, rho0 g) of ``step.SurfaceLayer``'s table, rho0 g times the depth below a flat
-    surface at which a half lattice has that density (0 above it); an empty table, 0."""
-    densities, depths, rho0_g = layer
-    if densities.size == 0:
-        return np.zeros(rho.size)
-    return rho0_g * np.maximum(np.interp(rho, densities, depths), 0.0)
+    return interior[:n], entries, top[:n_top], pulled[:n_pulled]
 
 
 @numba.njit(cache=True)

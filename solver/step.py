@@ -31,13 +31,12 @@ class StepInfo:
 
 
 class SurfaceLayer:
-    """Pressure of a free-surface particle from its density (``pressure.surface_pressure``
-    reads ``table``): the hydrostatic pressure rho0 g delta at the depth delta below a
-    flat free surface where a half lattice has the particle's summation density. With
-    h = 2 l0 the density threshold (paper 4.2) flags the top two layers; P = 0 there would
-    misplace the free surface ~1.5 l0 too deep and offset every pressure below it (the SPH
-    Laplacian is inconsistent on truncated kernels, so those layers must stay Dirichlet
-    nodes)."""
+    """Pressure of a free-surface particle from its density: the hydrostatic pressure
+    rho0 g delta at the depth delta below a flat free surface where a half lattice has the
+    particle's summation density. With h = 2 l0 the density threshold (paper 4.2) flags
+    the top two layers; P = 0 there would misplace the free surface ~1.5 l0 too deep and
+    offset every pressure below it (the SPH Laplacian is inconsistent on truncated
+    kernels, so those layers must stay Dirichlet nodes)."""
 
     def __init__(self, l0, h, mass, numerics):
         depth = np.linspace(-2.0 * h, 2.0 * h, 161)
@@ -48,11 +47,16 @@ class SurfaceLayer:
             xx, yy = np.meshgrid(cols + ox, rows, indexing="ij")
             r = np.hypot(xx[None], yy[None] - depth[:, None, None])
             dens += mass * np.vectorize(kernel_w)(r, h, numerics.kernel_kind).sum(axis=(1, 2)) / 4.0
-        self.table = (dens, depth, numerics.rho0 * numerics.gravity)  # for ``pressure.surface_pressure``
+        self._rho = dens
+        self._depth = depth
+        self._rho0_g = numerics.rho0 * numerics.gravity
 
     def depth(self, rho):
         """Depth below a flat free surface at which a half lattice has density ``rho``."""
-        return np.interp(rho, self.table[0], self.table[1])
+        return np.interp(rho, self._rho, self._depth)
+
+    def pressure(self, rho):
+        return self._rho0_g * np.clip(self.depth(rho), 0.0, None)
 
 
 class ISPHState:
@@ -97,9 +101,6 @@ class ISPHState:
         self.wall_out = np.zeros(particles.n_wall)
         self.mirrored = self.kind == DUMMY if numerics.walls == "ppe" else self.kind != FLUID
         self.surface_layer = SurfaceLayer(l0, self.h, float(self.m[self.nf]), numerics)
-        # its table for the Dirichlet nodes' pressure (``Numerics.surface_pressure``; empty: P = 0)
-        self.layer = (self.surface_layer.table if numerics.surface_pressure == "hydrostatic"
-                      else (np.zeros(0), np.zeros(0), 0.0))
         self.unknown = np.full(n, -1, np.int64)  # each active particle's PPE row (``pressure.dirichlet_nodes``)
         self.wet = np.ones(n)
         self.ppe_work = None
@@ -124,6 +125,12 @@ class ISPHState:
         order = np.argsort(key, kind="stable")
         for arr in (self.x, self.y, self.u, self.v, self.p, self.m, self.rho, self.gx, self.gy):
             arr[:nf] = arr[:nf][order]
+
+    def _surface_pressure(self, rho):
+        """The pressure of a free-surface particle of density ``rho`` (``Numerics.surface_pressure``)."""
+        if self.num.surface_pressure == "hydrostatic":
+            return self.surface_layer.pressure(rho)
+        return np.zeros_like(rho)
 
     def _neighbours(self, x, y):
         parts = self.p_
@@ -165,16 +172,17 @@ class ISPHState:
         # wall particles are boundary, not unknowns, but for the paper's walls' light ones
         wall_light = (1.0 - num.surface_threshold) * num.rho0 if paper_walls else np.inf
         p, unknown = self.p, self.unknown
-        interior, entries, pulled, pull, target = dirichlet_nodes(self.degree, self.rho, nf, self.count,
-                                                                  DIRICHLET_DEGREE, wall_light, self.layer,
-                                                                  self.surface, unknown, p)
+        interior, entries, top, pulled = dirichlet_nodes(self.degree, self.rho, nf, self.count, DIRICHLET_DEGREE,
+                                                         wall_light, self.surface, unknown, p)
+        p[top] = self._surface_pressure(self.rho[top])
         self.ppe_work = ppe_work(entries, self.ppe_work)
         indptr, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, kern, unknown, interior.size,
             p, neumann, tangent, self.ppe_work, num.rho0, self.div if mixed else self.div[:0])
         if pulled.size:
-            surface_penalty(indptr, data, bc, pulled, pull, target)
+            surface_penalty(indptr, data, bc, unknown[pulled], self.degree[pulled],
+                            self._surface_pressure(self.rho[pulled]))
         relaxation = num.density_relaxation * (rate if mixed else 1.0)  # Eq. (10) itself is not a relaxation
         rhs, solution, xi, yi = ppe_source(interior, self.m, self.rho_now if mixed else self.rho,
                                            self.volume_hold.target, relaxation, num.rho0 * dt * dt, bc,
