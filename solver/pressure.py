@@ -196,15 +196,10 @@ def dirichlet_nodes(degree, rho, n_fluid, count, dirichlet, wall_light, surface,
     pulled = np.empty(n_fluid, np.int64)
     n, entries, n_top, n_pulled = 0, 0, 0, 0
     for a in range(n_active):
-        s = degree[a] if a < n_fluid else 0.0
-        surface[a] = s >= dirichlet if a < n_fluid else rho[a] < wall_light
-        if surface[a]:
-            p[a] = 0.0
-            unknown[a] = -1
-            if a < n_fluid:
-                top[n_top] = a
-                n_top += 1
-        else:
+        fluid = a < n_fluid
+        s = degree[a] if fluid else 0.0  # a wall particle has no degree
+        surface[a] = s >= dirichlet if fluid else rho[a] < wall_light
+        if not surface[a]:
             unknown[a] = n
             interior[n] = a
             n += 1
@@ -212,6 +207,12 @@ def dirichlet_nodes(degree, rho, n_fluid, count, dirichlet, wall_light, surface,
             if s > 0.0:
                 pulled[n_pulled] = a
                 n_pulled += 1
+            continue
+        p[a] = 0.0
+        unknown[a] = -1
+        if fluid:
+            top[n_top] = a
+            n_top += 1
     return interior[:n], entries, top[:n_top], pulled[:n_pulled]
 
 
