@@ -14,7 +14,10 @@ what exists and names what is missing.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
+
+import joblib
 
 from .. import store
 from .animation import animate_case
@@ -31,20 +34,21 @@ __all__ = ["write_report", "write_suite_report", "fig_conservation", "fig2_wall_
            "fig4_curtain_snapshots", "fig5_transmitted_profiles", "fig6_coefficients", "fig_curtain_force"]
 
 
-def figures(study, cases) -> dict:
-    """file stem -> Figure for the study's scene kind, and the conservation of its cases."""
-    out = {"conservation": fig_conservation(cases)}
+def drawings(study, cases) -> dict:
+    """file stem -> a function drawing that Figure, for the study's scene kind, and the
+    conservation of its cases."""
+    out = {"conservation": lambda: fig_conservation(cases)}
     if study.kind == "wall":
-        return dict(out, fig2_wall_runup=fig2_wall_runup(cases), fig3_wall_force=fig3_wall_force(cases))
+        return dict(out, fig2_wall_runup=lambda: fig2_wall_runup(cases), fig3_wall_force=lambda: fig3_wall_force(cases))
     if study.kind != "curtain":
         return out
-    out |= {"fig4_curtain_snapshots": fig4_curtain_snapshots(cases, study.report.get("snapshots")),
-            "fig5_transmitted_profiles": fig5_transmitted_profiles(cases),
-            "fig6_coefficients": fig6_coefficients(cases)}
+    out |= {"fig4_curtain_snapshots": lambda: fig4_curtain_snapshots(cases, study.report.get("snapshots")),
+            "fig5_transmitted_profiles": lambda: fig5_transmitted_profiles(cases),
+            "fig6_coefficients": lambda: fig6_coefficients(cases)}
     eps = epsilons(cases)
     for number, e in zip((7, 8), (0.3, 0.6)):
         if any(abs(e - x) < 1e-9 for x in eps):
-            out[f"fig{number}_curtain_force"] = fig_curtain_force(cases, e, number)
+            out[f"fig{number}_curtain_force"] = lambda e=e, number=number: fig_curtain_force(cases, e, number)
     return out
 
 
@@ -65,19 +69,36 @@ def write_suite_report(root: Path, name: str, studies, folder: Path) -> list[Pat
     return write_trade_report(cases, folder, provenance(name, cases)) + write_conservation_table(cases, folder, name)
 
 
-def write_report(root: Path, study, folder: Path) -> list[Path]:
+def write_report(root: Path, study, folder: Path, jobs: int | None = None) -> list[Path]:
     """Draw every figure of the study into ``folder`` (PDF and PNG), its animation (GIF)
-    and its summary; returns the files written."""
+    and its summary; returns the files written. The animation and the figures are drawn
+    on ``jobs`` processes at once (joblib; default every core), each reading the stored
+    results itself: on two cores the quick start's report took 13 s one after another."""
+    root, folder = Path(root).resolve(), Path(folder).resolve()  # a worker may sit in another directory
     cases = stored_cases(root, study)
     meta = provenance(study.name, cases)
-    written = []
-    for stem, fig in figures(study, cases).items():
-        written += save(fig, folder, stem, dict(meta, title=f"{stem} of study {study.name}"))
-    animated = [c for c in cases if c.case.case_id == study.report.get("animate")]
-    if animated:
-        v = animated[0].case.grid_point
-        name = "animation_" + "_".join(f"{k}{x:g}" if isinstance(x, float) else f"{k}{x}" for k, x in v.items())
-        gif = animate_case(animated[0], folder / f"{name}.gif")
-        written += [gif] if gif else []
-    written += write_summary(root, study, cases, folder)
-    return written
+    tasks = ([joblib.delayed(_animate)(root, study, folder)] if _animated(study, cases) else []) + \
+        [joblib.delayed(_draw)(root, study, folder, stem, meta) for stem in drawings(study, cases)]
+    n_jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
+    written = [path for paths in joblib.Parallel(n_jobs=n_jobs)(tasks) for path in paths]
+    return written + write_summary(root, study, cases, folder)
+
+
+def _animated(study, cases):
+    """The stored case the study animates, or None."""
+    return next((c for c in cases if c.case.case_id == study.report.get("animate")), None)
+
+
+def _draw(root: Path, study, folder: Path, stem: str, meta: dict) -> list[Path]:
+    """Draw and save one figure of the study from its stored results."""
+    fig = drawings(study, stored_cases(root, study))[stem]()
+    return save(fig, folder, stem, dict(meta, title=f"{stem} of study {study.name}"))
+
+
+def _animate(root: Path, study, folder: Path) -> list[Path]:
+    """Write the animated case's GIF (none when it has no snapshots)."""
+    case = _animated(study, stored_cases(root, study))
+    v = case.case.grid_point
+    name = "animation_" + "_".join(f"{k}{x:g}" if isinstance(x, float) else f"{k}{x}" for k, x in v.items())
+    gif = animate_case(case, folder / f"{name}.gif")
+    return [gif] if gif else []
