@@ -28,7 +28,7 @@ import xarray as xr
 import solver
 from solver.scene import Curtain, VerticalWall
 
-from . import store
+from . import precompile, store
 from .analysis import VERSION as ANALYSIS_VERSION, RecordTooShort, budget, case_metrics
 from .study import KEY_UNITS, Case, Study, estimate_cost
 
@@ -50,10 +50,9 @@ def run_case(case: Case, root: str, in_worker: bool = False, threads: int | None
     stopped. A worker process (``in_worker``) ignores SIGINT: its parent stops it.
     ``threads``: the solver's threads for this case (None: numba's current setting); the
     result does not depend on it, its cost does, and the record says how many ran it."""
-    if in_worker and threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if threads is not None:
-        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    if in_worker:
+        _ignore_sigint()
+    _use_threads(threads)
     root = Path(root)
     folder = store.case_dir(root, case.study, case.case_id)
     store.write_json(folder / "statepoint.json", {"kind": case.kind, **case.values})
@@ -306,12 +305,37 @@ def _on_dask(todo: list, root: Path, scheduler: str):
         client.close()
 
 
+def _ignore_sigint() -> None:
+    """A worker process leaves Ctrl-C to its parent, which stops it."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _use_threads(threads: int | None) -> None:
+    """numba's threads for what this process runs next (None: as set)."""
+    if threads is not None:
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+
+
+def _precompile(share: int, n: int, threads: int) -> None:
+    """A worker's first task: its share of numba's compilation (``precompile``). A share
+    that fails to compile is only a loss of time: its functions compile at their first call."""
+    _ignore_sigint()
+    _use_threads(threads)
+    try:
+        precompile.precompile(share, n)
+    except Exception as err:  # noqa: BLE001 -- never a reason to stop a study
+        print(f"workbench: numba's compilation was not shared out ({type(err).__name__}: {err}); each "
+              f"worker compiles what it calls", file=sys.stderr)
+
+
 def _execute(todo: list, root: Path, n_jobs: int, scheduler: str | None):
     """Records of the cases as they finish. The solver threads this process may use
     (numba's setting: NUMBA_NUM_THREADS, by default every core) are shared out: n_jobs
     cases at once, each on threads // n_jobs (never more threads than cores: two
     paper-fidelity cases of two threads each on two cores ran 3.3x slower per step than of
-    one thread each)."""
+    one thread each). joblib's workers first share out numba's compilation, one share each
+    (``precompile``: two workers on a cold cache started stepping ~9 s sooner)."""
     threads = max(1, numba.get_num_threads() // n_jobs)
     if scheduler:
         yield from _on_dask(todo, root, scheduler)
@@ -320,7 +344,9 @@ def _execute(todo: list, root: Path, n_jobs: int, scheduler: str | None):
             yield run_case(case, str(root), threads=threads)
     else:
         parallel = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-        yield from parallel(joblib.delayed(run_case)(c, str(root), True, threads) for c in todo)
+        tasks = [joblib.delayed(_precompile)(k, n_jobs, threads) for k in range(n_jobs)]
+        tasks += [joblib.delayed(run_case)(c, str(root), True, threads) for c in todo]
+        yield from (record for record in parallel(tasks) if record is not None)
 
 
 def run_study(study: Study, root: Path, jobs: int | None = None, scheduler: str | None = None,
