@@ -10,6 +10,7 @@ the particles that carry neighbour lists and (unless on the free surface) PPE un
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -67,6 +68,40 @@ def lattice_mass(l0: float, h: float, kernel: int, rho0: float) -> float:
     return rho0 / total
 
 
+@lru_cache(maxsize=4)
+def _fluid_lattice(epsilon, d, l0, length, crest, tail, m0, g, rho0):
+    """The fluid before a structure displaces any: columns on the lattice, each stretched
+    so that its top particle sits l0/2 below the exact wave's surface, with the exact
+    wave's velocity and pressure (Tanaka 1986, as in the paper) within ``tail`` of the
+    crest and still water's elsewhere (``epsilon`` None: still water). Returns read-only
+    (x, y, m, u, v, p). Each particle's flow is its own inversion of the conformal map,
+    so a structure's scene takes its subset unchanged; the cache serves a study's cases
+    of one amplitude (1.0 s a draft curtain case, 2.7 s at paper fidelity)."""
+    wave = exact_solitary_wave(epsilon) if epsilon is not None else None
+    xc = (np.arange(int(round(length / l0))) + 0.5) * l0
+    eta = wave.surface((xc - crest) / d) * d if wave is not None else np.zeros_like(xc)
+    xs, ys, ms = [], [], []
+    for x, e in zip(xc, eta):
+        col = d + e
+        n = max(1, int(round(col / l0)))
+        dy = col / n
+        xs.append(np.full(n, x))
+        ys.append((np.arange(n) + 0.5) * dy)
+        ms.append(np.full(n, m0 * dy / l0))
+    x, y, m = np.concatenate(xs), np.concatenate(ys), np.concatenate(ms)
+    u, v = np.zeros(x.size), np.zeros(x.size)
+    p = rho0 * g * np.clip(d - y, 0.0, None)
+    near = np.flatnonzero(np.abs(x - crest) < tail) if wave is not None else []
+    if len(near):
+        uu, vv, pp = wave.flow((x[near] - crest) / d, y[near] / d - 1.0)
+        scale = np.sqrt(g * d)
+        u[near], v[near] = uu * scale, vv * scale
+        p[near] = np.clip(pp, 0.0, None) * rho0 * g * d
+    for a in (x, y, m, u, v, p):
+        a.flags.writeable = False
+    return x, y, m, u, v, p
+
+
 def _wall_block(xs, ys, normal, side=0, face=NO_FACE):
     """A block of boundary particles; ``normal`` = (x, y) masks of the axes along which
     its wall faces the fluid: (0, 1) bed, (1, 0) vertical walls, (1, 1) corners."""
@@ -92,22 +127,9 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
     length = scene.flume_length
     nd = num.dummy_layers
     eps = scene.wave.epsilon if scene.wave is not None else 0.0
-    wave = exact_solitary_wave(eps) if scene.wave is not None else None
-    crest = scene.crest_x
     m0 = lattice_mass(l0, h, num.kernel_kind, rho0)
-
-    # Fluid: columns on the lattice, each stretched so its top particle sits l0/2 below eta.
-    xc = (np.arange(int(round(length / l0))) + 0.5) * l0
-    eta = wave.surface((xc - crest) / d) * d if wave is not None else np.zeros_like(xc)
-    xs, ys, ms = [], [], []
-    for x, e in zip(xc, eta):
-        col = d + e
-        n = max(1, int(round(col / l0)))
-        dy = col / n
-        xs.append(np.full(n, x))
-        ys.append((np.arange(n) + 0.5) * dy)
-        ms.append(np.full(n, m0 * dy / l0))
-    fx, fy, fm = np.concatenate(xs), np.concatenate(ys), np.concatenate(ms)
+    fx, fy, fm, fu, fv, fp = _fluid_lattice(eps if scene.wave is not None else None, d, l0, length, scene.crest_x,
+                                            scene.tail if flow else 0.0, m0, g, rho0)
 
     walls = []
     top_right = d * (1.0 + 3.0 * eps) + 4 * l0
@@ -143,7 +165,7 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
         walls.append(("wall", _wall_block([curtain_x + 0.5 * l0], cy, vertical, side=1, face=LEE_FACE)))
         walls.append(("dummy", _wall_block(curtain_x + 0.5 * l0 - layers, cy, vertical, side=1)))
         keep = ~((np.abs(fx - curtain_x) < l0) & (fy > tip))
-        fx, fy, fm = fx[keep], fy[keep], fm[keep]
+        fx, fy, fm, fu, fv, fp = (a[keep] for a in (fx, fy, fm, fu, fv, fp))
 
     wall = _concat([b for k, b in walls if k == "wall"])
     dummy = _concat([b for k, b in walls if k == "dummy"])
@@ -166,16 +188,10 @@ def build_particles(scene: Scene, flow: bool = True) -> Particles:
             _, near = cKDTree(np.column_stack([x[widx], y[widx]])).query(np.column_stack([x[didx], y[didx]]))
             mirror[didx] = widx[near]
 
-    # Initial velocity and pressure: exact wave where it is non-negligible, still water elsewhere.
-    u = np.zeros(x.size)
-    v = np.zeros(x.size)
-    p = rho0 * g * np.clip(d - y, 0.0, None)
-    near = np.flatnonzero((np.abs(x[:nf] - crest) < scene.tail)) if wave is not None and flow else []
-    if len(near):
-        uu, vv, pp = wave.flow((x[near] - crest) / d, y[near] / d - 1.0)
-        scale = np.sqrt(g * d)
-        u[near], v[near] = uu * scale, vv * scale
-        p[near] = np.clip(pp, 0.0, None) * rho0 * g * d
+    # Still water's velocity and pressure on the walls; the dummies take their wall's.
+    u = np.concatenate([fu, np.zeros(nw + ndm)])
+    v = np.concatenate([fv, np.zeros(nw + ndm)])
+    p = np.concatenate([fp, rho0 * g * np.clip(d - y[nf:], 0.0, None)])
     p[nf + nw:] = p[mirror[nf + nw:]]
 
     return Particles(x=x, y=y, u=u, v=v, p=p, m=m, kind=kind, side=side, mirror=mirror, face=face, normal=normal,
