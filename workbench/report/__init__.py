@@ -69,19 +69,30 @@ def write_suite_report(root: Path, name: str, studies, folder: Path) -> list[Pat
     return write_trade_report(cases, folder, provenance(name, cases)) + write_conservation_table(cases, folder, name)
 
 
+ANIMATION_WEIGHT = 4  # the quick start's animation drew in 4.2 s, each of its figures in 0.4-1.6 s
+
+
 def write_report(root: Path, study, folder: Path, jobs: int | None = None) -> list[Path]:
     """Draw every figure of the study into ``folder`` (PDF and PNG), its animation (GIF)
-    and its summary; returns the files written. The animation and the figures are drawn
-    on ``jobs`` processes at once (joblib; default every core), each reading the stored
-    results itself: on two cores the quick start's report took 13 s one after another."""
+    and its summary; returns the files written. The animation and the figures are shared
+    out between ``jobs`` processes (joblib; default every core), each reading the stored
+    results once: on two cores the quick start's report took 13 s one after another."""
     root, folder = Path(root).resolve(), Path(folder).resolve()  # a worker may sit in another directory
     cases = stored_cases(root, study)
     meta = provenance(study.name, cases)
-    tasks = ([joblib.delayed(_animate)(root, study, folder)] if _animated(study, cases) else []) + \
-        [joblib.delayed(_draw)(root, study, folder, stem, meta) for stem in drawings(study, cases)]
-    n_jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
+    items = ([ANIMATION] if _animated(study, cases) else []) + list(drawings(study, cases))
+    n_jobs = max(1, min(jobs or os.cpu_count() or 1, len(items)))
+    groups, load = [[] for _ in range(n_jobs)], [0] * n_jobs
+    for item in items:  # the animation first, then each figure to the least loaded process
+        k = load.index(min(load))
+        groups[k].append(item)
+        load[k] += ANIMATION_WEIGHT if item == ANIMATION else 1
+    tasks = [joblib.delayed(_draw)(root, study, folder, group, meta) for group in groups]
     written = [path for paths in joblib.Parallel(n_jobs=n_jobs)(tasks) for path in paths]
     return written + write_summary(root, study, cases, folder)
+
+
+ANIMATION = "animation"
 
 
 def _animated(study, cases):
@@ -89,16 +100,18 @@ def _animated(study, cases):
     return next((c for c in cases if c.case.case_id == study.report.get("animate")), None)
 
 
-def _draw(root: Path, study, folder: Path, stem: str, meta: dict) -> list[Path]:
-    """Draw and save one figure of the study from its stored results."""
-    fig = drawings(study, stored_cases(root, study))[stem]()
-    return save(fig, folder, stem, dict(meta, title=f"{stem} of study {study.name}"))
-
-
-def _animate(root: Path, study, folder: Path) -> list[Path]:
-    """Write the animated case's GIF (none when it has no snapshots)."""
-    case = _animated(study, stored_cases(root, study))
-    v = case.case.grid_point
-    name = "animation_" + "_".join(f"{k}{x:g}" if isinstance(x, float) else f"{k}{x}" for k, x in v.items())
-    gif = animate_case(case, folder / f"{name}.gif")
-    return [gif] if gif else []
+def _draw(root: Path, study, folder: Path, items: list[str], meta: dict) -> list[Path]:
+    """Draw and save these figures (file stems) of the study, and its animation among
+    them, from its stored results."""
+    cases = stored_cases(root, study)
+    figs, written = drawings(study, cases), []
+    for item in items:
+        if item == ANIMATION:
+            case = _animated(study, cases)
+            name = "animation_" + "_".join(f"{k}{x:g}" if isinstance(x, float) else f"{k}{x}"
+                                           for k, x in case.case.grid_point.items())
+            gif = animate_case(case, folder / f"{name}.gif")
+            written += [gif] if gif else []
+        else:
+            written += save(figs[item](), folder, item, dict(meta, title=f"{item} of study {study.name}"))
+    return written
