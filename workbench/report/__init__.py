@@ -69,7 +69,7 @@ def write_suite_report(root: Path, name: str, studies, folder: Path) -> list[Pat
     return write_trade_report(cases, folder, provenance(name, cases)) + write_conservation_table(cases, folder, name)
 
 
-ANIMATION_WEIGHT = 4  # the quick start's animation drew in 4.2 s, each of its figures in 0.4-1.6 s
+ANIMATION_WEIGHT = 3  # the quick start's animation drew in 2.7 s, each of its figures in 0.4-1.6 s
 
 
 def write_report(root: Path, study, folder: Path, jobs: int | None = None) -> list[Path]:

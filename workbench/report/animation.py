@@ -23,7 +23,9 @@ DPI = 110
 
 
 def frames(c: StoredCase, snaps) -> list:
-    """One image per snapshot (PIL, RGB)."""
+    """One image per snapshot (PIL, 256 colours by the fast octree: Pillow's default
+    quantizer took 1.8 of the quick start's 4.4 s of animation when writing the GIF, the
+    octree 0.3 s, no difference to see)."""
     times = snaps.t.values
     images = []
     with plt.rc_context(STYLE):
@@ -44,7 +46,8 @@ def frames(c: StoredCase, snaps) -> list:
             fig.canvas.restore_region(background)
             ax.draw_artist(art)
             ax.draw_artist(title)
-            images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert("RGB"))
+            images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert("RGB")
+                          .quantize(method=Image.Quantize.FASTOCTREE))
         plt.close(fig)
     return images
 
