@@ -28,9 +28,11 @@ own, and fits the per-step cost to N^k, N counted as every particle and as the f
 alone: the dummy rows behind the walls have no neighbour row of their own and cost almost
 nothing per step, and they are 23% of the particles at d/10 but 4% at d/80, so the first
 fit's k carries that change of the geometry as well as the cost. With ``--repeat N`` each
-rung runs N times in its process and keeps the fastest (each run builds the scene again:
-at d/80 and beyond the set-ups take minutes). On 2026-12-18 the fastest of three agreed
-with single runs within 10% up to d/56 (1.56-2.53 against 1.67-2.61 us per particle-step).
+rung runs N times in its process and keeps the fastest (the process keeps the scene's
+fluid lattice, so only its first run lays out the wave, minutes at d/80 and beyond: the
+ladder with ``--repeat 3`` ran in 5 min). On 2026-12-18 the fastest of three read every
+rung lower than single runs, the first most (1.37 against 1.60-1.85 us per particle-step at
+d/10, 2.62 against 2.80 at d/95), and N^1.135 against 1.108.
 """
 from __future__ import annotations
 
