@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .heap import keep_heap
 from .kernel import kernel_w
 from .neighbours import build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, filter_surface_velocity, predictor, pressure_gradient, shift_particles,
@@ -64,6 +65,7 @@ class ISPHState:
     particles stay where ``build_particles`` put them."""
 
     def __init__(self, particles: Particles, numerics: Numerics, l0: float):
+        keep_heap()  # the step's work arrays reuse the heap instead of faulting it in again
         self.p_ = particles
         self.num = numerics
         self.l0 = l0
