@@ -76,7 +76,8 @@ def spec(t) -> str | dict:
         if isinstance(t, types.BaseNamedTuple):
             out["class"] = f"{t.instance_class.__module__}.{t.instance_class.__qualname__}"
         return out
-    if isinstance(t, types.Array) and t.layout != "C" or not isinstance(t, (types.Array, types.Number, types.Boolean)):
+    plain = isinstance(t, (types.Number, types.Boolean)) or (isinstance(t, types.Array) and t.layout == "C")
+    if not plain:
         raise TypeError(f"{t} has no spec (C-contiguous arrays, numbers, booleans and tuples of them)")
     return str(t)
 
@@ -118,16 +119,13 @@ def kernels() -> list:
     return json.loads(KERNELS.read_text())
 
 
-def precompile(share: int, n: int) -> list[str]:
-    """Compile (or load from numba's cache) this share of ``kernels.json``, for numba's
-    current thread count; returns the functions."""
+def precompile(share: int, n: int) -> None:
+    """Compile (or load from numba's cache) share ``share`` of ``n`` of ``kernels.json``,
+    for numba's current thread count."""
     entries = kernels()
-    done = []
     for e, k in zip(entries, shares(entries, n)):
         if k == share:
             dispatcher(e["function"]).compile(tuple(numba.typeof(example(a)) for a in e["args"]))
-            done.append(e["function"])
-    return done
 
 
 def write(entries: list) -> None:

@@ -69,6 +69,7 @@ def write_suite_report(root: Path, name: str, studies, folder: Path) -> list[Pat
     return write_trade_report(cases, folder, provenance(name, cases)) + write_conservation_table(cases, folder, name)
 
 
+ANIMATION = "animation"  # the item of a report that draws the GIF
 ANIMATION_WEIGHT = 3  # the quick start's animation drew in 2.7 s, each of its figures in 0.4-1.6 s
 
 
@@ -90,9 +91,6 @@ def write_report(root: Path, study, folder: Path, jobs: int | None = None) -> li
     tasks = [joblib.delayed(_draw)(root, study, folder, group, meta) for group in groups]
     written = [path for paths in joblib.Parallel(n_jobs=n_jobs)(tasks) for path in paths]
     return written + write_summary(root, study, cases, folder)
-
-
-ANIMATION = "animation"
 
 
 def _animated(study, cases):
