@@ -57,6 +57,7 @@ class SurfaceLayer:
         return np.interp(rho, self._rho, self._depth)
 
     def pressure(self, rho):
+        """rho0 g times that depth, 0 above the flat surface."""
         return self._rho0_g * np.clip(self.depth(rho), 0.0, None)
 
 

@@ -116,6 +116,7 @@ def shares(entries: list, n: int) -> list[int]:
 
 
 def kernels() -> list:
+    """The entries of ``kernels.json``."""
     return json.loads(KERNELS.read_text())
 
 
