@@ -59,13 +59,13 @@ def ppe_parts(l0_fraction, epsilon, immersion, start, end, changes):
         seen["pull"] = np.zeros_like(out[3])
         return out
 
-    def penalty_parts(indptr, data, bc, rows, degree, target):
+    def penalty_parts(start, data, bc, rows, degree, target):
         before = bc.copy()
-        penalty(indptr, data, bc, rows, degree, target)
+        penalty(start, data, bc, rows, degree, target)
         seen["pull"] = bc - before
 
-    def solve_parts(indptr, indices, data, rhs, solution, tol, max_iter, agg, n_coarse):
-        result = solve(indptr, indices, data, rhs, solution, tol, max_iter, agg, n_coarse)
+    def solve_parts(start, stop, indices, data, rhs, solution, tol, max_iter, agg, n_coarse):
+        result = solve(start, stop, indices, data, rhs, solution, tol, max_iter, agg, n_coarse)
         if seen["t"] < start:
             return result
         interior = np.flatnonzero(~state.surface)
@@ -80,7 +80,7 @@ def ppe_parts(l0_fraction, epsilon, immersion, start, end, changes):
         row = {"t": seen["t"], "total": (solution[seaward].sum() - solution[lee].sum()) * l0}
         for name, b in rhs_parts.items():
             z = np.zeros_like(b)
-            solve(indptr, indices, data, b, z, 1e-8, 5000, agg, n_coarse)
+            solve(start, stop, indices, data, b, z, 1e-8, 5000, agg, n_coarse)
             row[name] = (z[seaward].sum() - z[lee].sum()) * l0
         seen["rows"].append(row)
         return result

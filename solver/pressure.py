@@ -72,8 +72,11 @@ def mirror_jump(usa, vsa, gxa, gya, dx, dy, nx, ny, neumann, tangent):
 @threaded(parallel=True)
 def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, wet, n_active, table, count, weight,
                  h, kernel, unknown, n_unknown, known, neumann, tangent, work, rho0, div):
-    """CSR matrix (indptr, indices, data) of Eq. (16) over the unknowns, the diagonal first
-    in each row, and the right-hand side's boundary terms. ``unknown[a]`` is the row of
+    """The matrix of Eq. (16) over the unknowns, (start, stop, indices, data): row i's
+    entries are ``indices[start[i]:stop[i]]``, ``data[...]``, the diagonal first (CSR with
+    room between the rows: row i has room for its particle's pairs and the diagonal, and
+    the pairs that go to the right-hand side leave its tail unused); and the right-hand
+    side's boundary terms. ``unknown[a]`` is the row of
     particle a, or -1. A ``mirrored`` neighbour b (a boundary particle) takes row a's
     pressure continued by the Neumann condition dP/dn = (rho0/dt) u* . n of the
     projection along its wall's normal axes and by a's pressure gradient of the step
@@ -91,22 +94,25 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     particles move with a and drop out of it: the wall acts through the Neumann condition
     instead. (A pass of its own, beside the density, read the same pairs once more.)
 
-    ``work`` = (int32, float64, int32, float64) arrays of at least n_unknown + the rows'
-    pair counts entries (``ppe_work``), kept from step to step (indices and data are views
-    into the last two): fresh arrays of that size each step (~27 MB at paper fidelity,
-    ~100 MB at fine) are page-faulted in again each step wherever glibc serves them from
-    fresh pages, always above its 32 MiB ceiling for reusing freed blocks: a fine curtain
-    run took 17,355 minor faults a step, 104-131 with the arrays kept."""
+    The rows are not packed after the pass: packing them into plain CSR copied every
+    entry once more (a paper curtain step 37.9-39.5 ms with it, 34.3-38.3 without; the
+    assembly 9.7-10.0 -> 7.3-7.9 ms, the PCG reading the rows where they lie no slower).
+
+    ``work`` = (int32, float64) arrays of at least n_unknown + the rows' pair counts
+    entries (``ppe_work``), kept from step to step (indices and data are these): fresh
+    arrays of that size each step (~14 MB at paper fidelity, ~50 MB at fine) are
+    page-faulted in again each step wherever glibc serves them from fresh pages, always
+    above its 32 MiB ceiling for reusing freed blocks: a fine curtain run took 17,355
+    minor faults a step, 104-131 with the arrays kept."""
     partial, values = weight  # the arrays themselves (``neighbours.PairWeights``)
-    # one pass over the pairs into rows of room 1 + count[a] (the diagonal and every
-    # neighbour), then the rows packed into CSR
+    # one pass over the pairs into rows of room 1 + count[a] (the diagonal and every neighbour)
     room = np.zeros(n_unknown + 1, np.int64)
     for a in range(n_active):
         if unknown[a] >= 0:
             room[unknown[a] + 1] = count[a] + 1
     for i in range(n_unknown):
         room[i + 1] += room[i]
-    loose_indices, loose_data, packed_indices, packed_data = work
+    indices, data = work
     filled = np.zeros(n_unknown, np.int64)
     bc = np.zeros(n_unknown)
     divergence = div.size == n_active
@@ -118,7 +124,7 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
             if i < 0:
                 continue
             start = room[i]
-            loose_indices[start] = i
+            indices[start] = i
             pos = start + 1
             diag = 0.0
             # the tangent's pressure gradient is the fluid's; a wall unknown (paper walls) has none
@@ -146,25 +152,21 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
                 diag += coef
                 j = unknown[b]
                 if j >= 0:
-                    loose_indices[pos] = j
-                    loose_data[pos] = -coef
+                    indices[pos] = j
+                    data[pos] = -coef
                     pos += 1
                 else:
                     bc[i] += coef * known[b]
-            loose_data[start] = diag
+            data[start] = diag
             filled[i] = pos - start
             if divergence:
                 div[a] = dv
-    indptr = np.zeros(n_unknown + 1, np.int64)
+    first = np.empty(n_unknown, np.int64)
+    stop = np.empty(n_unknown, np.int64)
     for i in range(n_unknown):
-        indptr[i + 1] = indptr[i] + filled[i]
-    indices = packed_indices[:indptr[-1]]
-    data = packed_data[:indptr[-1]]
-    for i in numba.prange(n_unknown):
-        for q in range(filled[i]):
-            indices[indptr[i] + q] = loose_indices[room[i] + q]
-            data[indptr[i] + q] = loose_data[room[i] + q]
-    return indptr, indices, data, bc
+        first[i] = room[i]
+        stop[i] = room[i] + filled[i]
+    return first, stop, indices, data, bc
 
 
 def ppe_work(size, work=None):
@@ -173,7 +175,7 @@ def ppe_work(size, work=None):
     if work is not None and work[0].size >= size:
         return work
     size = int(1.25 * size)
-    return np.empty(size, np.int32), np.empty(size), np.empty(size, np.int32), np.empty(size)
+    return np.empty(size, np.int32), np.empty(size)
 
 
 @numba.njit(cache=True)
@@ -235,22 +237,23 @@ def ppe_source(interior, m, rho, target, relaxation, scale, bc, div, dt, p, x, y
     return rhs, start, xi, yi
 
 
-def surface_penalty(indptr, data, bc, rows, degree, target):
+def surface_penalty(start, data, bc, rows, degree, target):
     """Pull the unknowns ``rows`` of surface degree 0 < s < 1 (``operators.surface_degree``)
     towards their surface pressure ``target``: row i gains s/(1 - s) D_i (P_i - target), D_i
     its diagonal, so that it is an unknown at s = 0 and all but a Dirichlet node as s nears
     1. Only the diagonal grows: the matrix stays symmetric positive definite."""
-    at = indptr[rows]
+    at = start[rows]
     pull = data[at] * degree / (1.0 - degree)
     data[at] += pull
     bc[rows] += pull * target
 
 
 @threaded(parallel=True)
-def _matvec(indptr, indices, data, xv, out):
-    for i in numba.prange(indptr.size - 1):
+def _matvec(start, stop, indices, data, xv, out):
+    """out = A xv, A's rows as ``assemble_ppe`` lays them out."""
+    for i in numba.prange(start.size):
         s = 0.0
-        for p in range(indptr[i], indptr[i + 1]):
+        for p in range(start[i], stop[i]):
             s += data[p] * xv[indices[p]]
         out[i] = s
 
@@ -285,7 +288,7 @@ def coarse_aggregates(x, y, curtain_x, size):
 
 
 @threaded(parallel=True)
-def _coarse_columns(indptr, indices, data, agg):
+def _coarse_columns(start, stop, indices, data, agg):
     """C = A P by rows (P: 1 where unknown i is in aggregate I): row i's entries summed by
     the aggregate of their column, in the order the row meets them, ``count[i]`` of them
     in ``cols[i]``, ``vals[i]`` (beyond ``count[i]`` unset). A row's neighbours lie within
@@ -294,7 +297,7 @@ def _coarse_columns(indptr, indices, data, agg):
     neighbours cell by cell, so an aggregate's entries mostly come in runs, summed in a
     register and stored at the run's end (summed in memory, each entry waited on the last
     one's store: 2.2-2.4 against 1.9-2.0 ms on a paper step)."""
-    n = indptr.size - 1
+    n = start.size
     count = np.zeros(n, np.int32)
     cols = np.empty((n, COARSE_WIDTH), np.int32)
     vals = np.empty((n, COARSE_WIDTH))
@@ -303,7 +306,7 @@ def _coarse_columns(indptr, indices, data, agg):
         q = 0
         last = -1
         total = 0.0  # the sum so far of aggregate ``last``, the run's
-        for p in range(indptr[i], indptr[i + 1]):
+        for p in range(start[i], stop[i]):
             a = agg[indices[p]]
             if a != last:
                 if last >= 0:
@@ -391,8 +394,9 @@ def _dot(a, b):
 
 
 @threaded()
-def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
-    """Solve A x = b in place (x holds the warm start), preconditioned by Jacobi deflated on
+def solve_pcg(start, stop, indices, data, b, xv, tol, max_iter, agg, n_coarse):
+    """Solve A x = b in place (x holds the warm start; A's rows (start, stop, indices, data)
+    as ``assemble_ppe`` lays them out), preconditioned by Jacobi deflated on
     the aggregates ``agg`` (``coarse_aggregates``; ``_precondition``). Returns
     (iterations, relative residual); iterations == max_iter + 1 means no convergence.
     Plain loops: numba's array expressions would allocate a temporary per operation."""
@@ -403,12 +407,12 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
         return 0, 0.0
     dinv = np.empty(n)
     for i in range(n):
-        dinv[i] = 1.0 / data[indptr[i]]
-    count, cols, vals = _coarse_columns(indptr, indices, data, agg)
+        dinv[i] = 1.0 / data[start[i]]
+    count, cols, vals = _coarse_columns(start, stop, indices, data, agg)
     lf = _coarse_factor(agg, count, cols, vals, n_coarse)
     rc = np.zeros(n_coarse)
     r = np.empty(n)
-    _matvec(indptr, indices, data, xv, r)
+    _matvec(start, stop, indices, data, xv, r)
     for i in range(n):
         r[i] = b[i] - r[i]
         rc[agg[i]] += r[i]
@@ -429,7 +433,7 @@ def solve_pcg(indptr, indices, data, b, xv, tol, max_iter, agg, n_coarse):
     for it in range(max_iter):
         if res < tol:
             return it, res
-        _matvec(indptr, indices, data, pdir, q)
+        _matvec(start, stop, indices, data, pdir, q)
         alpha = rz / _dot(pdir, q)
         rr = 0.0
         for i in range(n):

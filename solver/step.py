@@ -179,19 +179,19 @@ class ISPHState:
                                                          wall_light, self.surface, unknown, p)
         p[top] = self._surface_pressure(self.rho[top])
         self.ppe_work = ppe_work(entries, self.ppe_work)
-        indptr, indices, data, bc = assemble_ppe(
+        start, stop, indices, data, bc = assemble_ppe(
             self.xs, self.ys, self.us, self.vs, self.gx, self.gy, self.m, self.rho, self.mirrored, self.normal,
             self.side, self.curtain, self.wet, na, self.table, self.count, self.weight, h, kern, unknown, interior.size,
             p, neumann, tangent, self.ppe_work, num.rho0, self.div if mixed else self.div[:0])
         if pulled.size:
-            surface_penalty(indptr, data, bc, unknown[pulled], self.degree[pulled],
+            surface_penalty(start, data, bc, unknown[pulled], self.degree[pulled],
                             self._surface_pressure(self.rho[pulled]))
         relaxation = num.density_relaxation * (rate if mixed else 1.0)  # Eq. (10) itself is not a relaxation
         rhs, solution, xi, yi = ppe_source(interior, self.m, self.rho_now if mixed else self.rho,
                                            self.volume_hold.target, relaxation, num.rho0 * dt * dt, bc,
                                            self.div if mixed else self.div[:0], dt, p, self.xs, self.ys)
         agg, n_coarse = coarse_aggregates(xi, yi, self.p_.curtain_x, 2.0 * h)
-        its, res = solve_pcg(indptr, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations, agg,
+        its, res = solve_pcg(start, stop, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations, agg,
                              n_coarse)
         if its > num.ppe_max_iterations or not np.isfinite(res):
             raise BlowUp(f"pressure Poisson equation did not converge in {num.ppe_max_iterations} "

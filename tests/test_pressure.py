@@ -59,14 +59,17 @@ def ppe_matrix(s, dt=1e-3, velocity=None, div=None):
     gy = np.full(p.n_fluid, -num.gravity)
     us, vs = velocity if velocity is not None else (np.zeros(p.size), np.full(p.size, -num.gravity * dt))
     known = num.rho0 * num.gravity * np.clip(D - s["y"], 0, None)
-    indptr, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
+    start, stop, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
                                              p.side, p.curtain, s["wet"], p.n_active, s["table"], s["count"],
                                              s["weight"], s["h"], s["kernel"], s["unknown"], s["interior"].size, known,
                                              num.rho0 / dt, num.rho0,
                                              ppe_work(s["interior"].size + int(s["count"].sum())), num.rho0,
                                              np.zeros(0) if div is None else div)
     n = s["interior"].size
-    return sp.csr_matrix((data, indices, indptr), shape=(n, n)), indptr, indices, data, bc
+    rows = np.repeat(np.arange(n), stop - start)
+    entries = np.concatenate([np.arange(a, b) for a, b in zip(start, stop)])
+    matrix = sp.csr_matrix((data[entries], (rows, indices[entries])), shape=(n, n))
+    return matrix, (start, stop, indices, data), bc
 
 
 def test_ppe_matrix_is_symmetric_positive_definite(disordered):
@@ -81,14 +84,14 @@ def test_ppe_matrix_is_symmetric_positive_definite(disordered):
 
 
 def test_pcg_agrees_with_a_direct_sparse_solve(disordered):
-    a, indptr, indices, data, bc = ppe_matrix(disordered)
+    a, rows, bc = ppe_matrix(disordered)
     rng = np.random.default_rng(3)
     b = bc + rng.normal(size=bc.size) * np.abs(bc).max()
     x = np.zeros(b.size)
     s = disordered
     interior = s["interior"]
     agg, n_coarse = coarse_aggregates(s["x"][interior], s["y"][interior], s["p"].curtain_x, 2 * s["h"])
-    its, res = solve_pcg(indptr, indices, data, b, x, 1e-12, 5000, agg, n_coarse)
+    its, res = solve_pcg(*rows, b, x, 1e-12, 5000, agg, n_coarse)
     assert its <= 5000 and res < 1e-12
     exact = spla.spsolve(a.tocsc(), b)
     assert np.max(np.abs(x - exact)) <= 1e-9 * np.max(np.abs(exact))
@@ -121,7 +124,7 @@ def test_pcg_iterations_do_not_grow_with_resolution():
         b = np.sin(3.0 * x) * np.cos(2.0 * y) / n**2
         agg, n_coarse = coarse_aggregates(x, y, np.inf, 4.0 / n)
         assert n_coarse == (n // 4) ** 2
-        its, res = solve_pcg(indptr, indices, data, b, np.zeros(b.size), 1e-8, 2000, agg, n_coarse)
+        its, res = solve_pcg(indptr[:-1], indptr[1:], indices, data, b, np.zeros(b.size), 1e-8, 2000, agg, n_coarse)
         assert res < 1e-8
         iterations.append(its)
     assert max(iterations) <= 1.5 * min(iterations), iterations
