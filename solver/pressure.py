@@ -95,8 +95,9 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     instead. (A pass of its own, beside the density, read the same pairs once more.)
 
     The rows are not packed after the pass: packing them into plain CSR copied every
-    entry once more (a paper curtain step 37.9-39.5 ms with it, 34.3-38.3 without; the
-    assembly 9.7-10.0 -> 7.3-7.9 ms, the PCG reading the rows where they lie no slower).
+    entry once more (``benchmarks/pass_times.py`` on a paper curtain, nine rounds in turn:
+    the step's fastest 35.5-40.1 ms with it, 34.0-38.3 without; the assembly 9.2-10.1 ->
+    7.1-7.9 ms, the PCG reading the rows where they lie no slower).
 
     ``work`` = (int32, float64) arrays of at least n_unknown + the rows' pair counts
     entries (``ppe_work``), kept from step to step (indices and data are these): fresh
