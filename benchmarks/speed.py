@@ -22,10 +22,10 @@ nu0 = 0 it does not, and the PCG's work); each defaults to ``solver.Numerics``'s
 ``--viscosity 1e-6 --ppe-tolerance 1e-5 --density-relaxation 0.3`` times the scheme before
 ef9188e in the same run.
 
-``--ladder`` runs the wall scene over l0 = d/11 ... d/100 (about 5,300 to 317,000
-particles: the performance issue's 5,000 to 320,000; d/10 ... d/95 before, 4,395 to 286,111
-particles, began below that range), one thread, each rung in a process of its own so that its peak memory is its
-own, and fits the per-step cost to N^k, N counted as every particle and as the fluid's
+``--ladder`` runs the wall scene over l0 = d/11 ... d/100 (5,159 to 316,379 particles:
+the performance issue's 5,000 to 320,000; d/10 ... d/95 before, 4,395 to 286,111
+particles, began below that range), one thread, each rung in a process of its own so that
+its peak memory is its own, and fits the per-step cost to N^k, N counted as every particle and as the fluid's
 alone: the dummy rows behind the walls have no neighbour row of their own and cost almost
 nothing per step, and they are 23% of the particles at d/10 but 4% at d/80, so the first
 fit's k carries that change of the geometry as well as the cost. With ``--repeat N`` each

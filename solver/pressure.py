@@ -114,7 +114,8 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     for i in range(n_unknown):
         room[i + 1] += room[i]
     indices, data = work
-    filled = np.zeros(n_unknown, np.int64)
+    start = room[:-1].copy()
+    stop = np.empty(n_unknown, np.int64)
     bc = np.zeros(n_unknown)
     divergence = div.size == n_active
     for block in numba.prange(n_blocks(n_active)):
@@ -124,9 +125,9 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
             i = unknown[a]
             if i < 0:
                 continue
-            start = room[i]
-            indices[start] = i
-            pos = start + 1
+            head = start[i]
+            indices[head] = i
+            pos = head + 1
             diag = 0.0
             # the tangent's pressure gradient is the fluid's; a wall unknown (paper walls) has none
             gxa = gx[a] if a < gx.size else 0.0
@@ -158,16 +159,11 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
                     pos += 1
                 else:
                     bc[i] += coef * known[b]
-            data[start] = diag
-            filled[i] = pos - start
+            data[head] = diag
+            stop[i] = pos
             if divergence:
                 div[a] = dv
-    first = np.empty(n_unknown, np.int64)
-    stop = np.empty(n_unknown, np.int64)
-    for i in range(n_unknown):
-        first[i] = room[i]
-        stop[i] = room[i] + filled[i]
-    return first, stop, indices, data, bc
+    return start, stop, indices, data, bc
 
 
 def ppe_work(size, work=None):

@@ -59,16 +59,15 @@ def ppe_matrix(s, dt=1e-3, velocity=None, div=None):
     gy = np.full(p.n_fluid, -num.gravity)
     us, vs = velocity if velocity is not None else (np.zeros(p.size), np.full(p.size, -num.gravity * dt))
     known = num.rho0 * num.gravity * np.clip(D - s["y"], 0, None)
-    start, stop, indices, data, bc = assemble_ppe(s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal,
-                                             p.side, p.curtain, s["wet"], p.n_active, s["table"], s["count"],
-                                             s["weight"], s["h"], s["kernel"], s["unknown"], s["interior"].size, known,
-                                             num.rho0 / dt, num.rho0,
-                                             ppe_work(s["interior"].size + int(s["count"].sum())), num.rho0,
-                                             np.zeros(0) if div is None else div)
+    start, stop, indices, data, bc = assemble_ppe(
+        s["x"], s["y"], us, vs, gx, gy, p.m, s["rho"], s["mirrored"], p.normal, p.side, p.curtain, s["wet"],
+        p.n_active, s["table"], s["count"], s["weight"], s["h"], s["kernel"], s["unknown"], s["interior"].size, known,
+        num.rho0 / dt, num.rho0, ppe_work(s["interior"].size + int(s["count"].sum())), num.rho0,
+        np.zeros(0) if div is None else div)
     n = s["interior"].size
-    rows = np.repeat(np.arange(n), stop - start)
+    row_of = np.repeat(np.arange(n), stop - start)  # each entry's row (rows have room between them)
     entries = np.concatenate([np.arange(a, b) for a, b in zip(start, stop)])
-    matrix = sp.csr_matrix((data[entries], (rows, indices[entries])), shape=(n, n))
+    matrix = sp.csr_matrix((data[entries], (row_of, indices[entries])), shape=(n, n))
     return matrix, (start, stop, indices, data), bc
 
 
