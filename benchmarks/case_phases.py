@@ -1,6 +1,7 @@
 """Each pass of a whole curtain case timed phase by phase: where a case's later steps cost more.
 
     python benchmarks/case_phases.py [--epsilon 0.3] [--immersion 0.5] [--fidelity paper] [--phase 250]
+    python benchmarks/case_phases.py --whole    the whole case alone, untimed: the issue's measure
 
 Runs one case of the ``curtain_sweep`` study (its flume, crest and duration) through
 ``solver.simulate`` after a warm-up call that compiles (or loads numba's cache), times every
@@ -10,8 +11,10 @@ probes, the volume hold) and the PCG's iterations; then the whole run's us per
 particle-step. ``speed.py``'s tens of steps see the initial lattice only; here the water
 disorders as the wave passes, the rows gain pairs (44.6 a row on the paper curtain's
 lattice, 47.7 from step 1,500) and branches that followed the lattice's pattern stop
-predicting (``docs/performance.md``). Numba's threads as set (``NUMBA_NUM_THREADS=1`` for
-one).
+predicting (``docs/performance.md``). With ``--whole`` no pass is timed: the whole run's
+wall seconds x 1e6 / (particles x steps) alone, the performance issue's figure for a whole
+case (probes and records included, compilation left out by the warm-up call). Numba's
+threads as set (``NUMBA_NUM_THREADS=1`` for one).
 """
 from __future__ import annotations
 
@@ -33,11 +36,18 @@ def main():
     ap.add_argument("--immersion", type=float, default=0.5)
     ap.add_argument("--fidelity", default="paper", choices=["draft", "paper", "fine"])
     ap.add_argument("--phase", type=int, default=250, help="steps a phase (default 250)")
+    ap.add_argument("--whole", action="store_true", help="time the whole run only, no pass timed")
     args = ap.parse_args()
     study = load_study("curtain_sweep", fidelity=args.fidelity)
     case = next(c for c in study.cases if abs(c.values["epsilon"] - args.epsilon) < 1e-9
                 and abs(c.values["immersion"] - args.immersion) < 1e-9)
     solver.simulate(case.scene(), 0.01)
+    if args.whole:
+        result = solver.simulate(case.scene(), case.duration)
+        print(f"curtain, {args.fidelity}, eps {args.epsilon:g}, d_immer/d {args.immersion:g}: {result.n_particles} "
+              f"particles, {result.n_steps} steps on {numba.get_num_threads()} thread(s), the whole run "
+              f"{result.wall_seconds:.1f} s, {result.us_per_particle_step:.3f} us per particle-step")
+        return
     phase = [0]
     calls: dict = {}
     steps: dict = {}
