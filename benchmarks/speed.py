@@ -4,7 +4,7 @@ scaling with particle count and peak memory.
     python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2] [--repeat 1]
                                [--h-over-l0 2.0] [--kernel cubic] [--dummy-layers 3] [--viscosity 0]
                                [--ppe-tolerance 1e-4] [--density-relaxation 0.1]
-    python benchmarks/speed.py --ladder [--steps 10] [--repeat 1]
+    python benchmarks/speed.py --ladder [--steps 40] [--repeat 1]
 
 The first form times a whole ``solver.simulate`` run of about ``steps`` steps (probes and
 records included) of two scenes after a warm-up run (numba compiled and cached), at each
@@ -33,7 +33,11 @@ so the first fit's k carries that change of the geometry as well as the cost. Wi
 fluid lattice, so only its first run lays out the wave, minutes at d/80 and beyond: the
 ladder with ``--repeat 3`` ran in 5 min). On 2026-12-18 the fastest of three read every
 rung lower than single runs, the first most (1.37 against 1.60-1.85 us per particle-step at
-d/10, 2.62 against 2.80 at d/95), and N^1.135 against 1.108.
+d/10, 2.62 against 2.80 at d/95), and N^1.135 against 1.108. A rung runs 40 steps: its first
+steps solve the PPE from the wave's initial pressure in more iterations the finer the
+spacing, which ten steps did not dilute (the quietest spell of 2026-12-18, one after the
+other: 2.8-5.2 PCG iterations a step and N^1.119 over 10 steps a rung, 2.3-3.7 and N^1.105
+over 40; 7 min for the ladder with ``--repeat 3``).
 """
 from __future__ import annotations
 
@@ -144,7 +148,7 @@ def ladder(steps, repeat):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fidelity", default="paper", choices=["draft", "paper", "fine"])
-    ap.add_argument("--steps", type=int, help="timed steps (default: 60, or 10 per rung of the ladder)")
+    ap.add_argument("--steps", type=int, help="timed steps (default: 60, or 40 per rung of the ladder)")
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts (default 1,2)")
     ap.add_argument("--repeat", type=int, default=1,
                     help="measure each thread count this many times, in turn, and keep the fastest (default 1): "
@@ -165,7 +169,7 @@ def main():
     if args.rung:
         return rung(args.rung, args.steps, args.repeat)
     if args.ladder:
-        return ladder(args.steps or 10, args.repeat)
+        return ladder(args.steps or 40, args.repeat)
     args.steps = args.steps or 60
     threads = [int(t) for t in args.threads.split(",")]
     numerics = solver.Numerics(h_over_l0=args.h_over_l0, kernel=args.kernel, dummy_layers=args.dummy_layers,
