@@ -1,7 +1,7 @@
 """Each pass of a whole curtain case timed phase by phase: where a case's later steps cost more.
 
     python benchmarks/case_phases.py [--epsilon 0.3] [--immersion 0.5] [--fidelity paper] [--phase 250]
-    python benchmarks/case_phases.py --whole    the whole case alone, untimed: the issue's measure
+    python benchmarks/case_phases.py --whole    the whole case alone, no pass timed: the issue's measure
 
 Runs one case of the ``curtain_sweep`` study (its flume, crest and duration) through
 ``solver.simulate`` after a warm-up call that compiles (or loads numba's cache), times every
