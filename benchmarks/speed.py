@@ -27,17 +27,18 @@ the performance issue's 5,000 to 320,000; d/10 ... d/95 before, 4,395 to 286,111
 particles, began below that range), one thread, each rung in a process of its own so that
 its peak memory is its own, and fits the per-step cost to N^k, N counted as every particle
 and as the fluid's alone: the dummy rows behind the walls have no neighbour row of their own
-and cost almost nothing per step, and they are 23% of the particles at d/10 but 4% at d/80,
-so the first fit's k carries that change of the geometry as well as the cost. With
-``--repeat N`` each rung runs N times in its process and keeps the fastest (the process keeps the scene's
-fluid lattice, so only its first run lays out the wave, minutes at d/80 and beyond: the
-ladder with ``--repeat 3`` ran in 5 min). On 2026-12-18 the fastest of three read every
-rung lower than single runs, the first most (1.37 against 1.60-1.85 us per particle-step at
-d/10, 2.62 against 2.80 at d/95), and N^1.135 against 1.108. A rung runs 40 steps: its first
+and cost almost nothing per step, and with the walls they are 29% of the particles at d/11
+but 4% at d/100, so the first fit's k carries that change of the geometry as well as the
+cost. With ``--repeat N`` each rung runs N times in its process and keeps the fastest (the
+process keeps the scene's fluid lattice, so only its first run lays out the wave, minutes at
+d/80 and beyond: the ladder with ``--repeat 3`` runs in about 7 min). On 2026-12-18 the
+fastest of three read every rung lower than single runs, the first most (1.37 against
+1.60-1.85 us per particle-step at d/10, 2.62 against 2.80 at d/95), and N^1.135 against
+1.108. A rung runs 40 steps: its first
 steps solve the PPE from the wave's initial pressure in more iterations the finer the
 spacing, which ten steps did not dilute (the quietest spell of 2026-12-18, one after the
 other: 2.8-5.2 PCG iterations a step and N^1.119 over 10 steps a rung, 2.3-3.7 and N^1.105
-over 40; 7 min for the ladder with ``--repeat 3``).
+over 40).
 """
 from __future__ import annotations
 
