@@ -64,8 +64,8 @@ def ppe_parts(l0_fraction, epsilon, immersion, start, end, changes):
         penalty(start, data, bc, rows, degree, target)
         seen["pull"] = bc - before
 
-    def solve_parts(start, stop, indices, data, rhs, solution, tol, max_iter, agg, n_coarse):
-        result = solve(start, stop, indices, data, rhs, solution, tol, max_iter, agg, n_coarse)
+    def solve_parts(start, stop, indices, data, rhs, solution, tol, max_iter, agg, n_coarse, work):
+        result = solve(start, stop, indices, data, rhs, solution, tol, max_iter, agg, n_coarse, work)
         if seen["t"] < start:
             return result
         interior = np.flatnonzero(~state.surface)
@@ -80,7 +80,7 @@ def ppe_parts(l0_fraction, epsilon, immersion, start, end, changes):
         row = {"t": seen["t"], "total": (solution[seaward].sum() - solution[lee].sum()) * l0}
         for name, b in rhs_parts.items():
             z = np.zeros_like(b)
-            solve(start, stop, indices, data, b, z, 1e-8, 5000, agg, n_coarse)
+            solve(start, stop, indices, data, b, z, 1e-8, 5000, agg, n_coarse, work)
             row[name] = (z[seaward].sum() - z[lee].sum()) * l0
         seen["rows"].append(row)
         return result

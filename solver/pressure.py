@@ -166,13 +166,24 @@ def assemble_ppe(x, y, us, vs, gx, gy, m, rho, mirrored, normal, side, curtain, 
     return start, stop, indices, data, bc
 
 
-def ppe_work(size, work=None):
-    """``assemble_ppe``'s work arrays for ``size`` entries: ``work`` itself when it is large
-    enough, else new ones with a quarter to spare."""
-    if work is not None and work[0].size >= size:
+def kept(work, size, make):
+    """``work`` itself when its first array holds ``size`` rows, else ``make(rows)`` with a
+    quarter to spare: arrays kept from step to step (``assemble_ppe``, ``solve_pcg``)."""
+    if work is not None and work[0].shape[0] >= size:
         return work
-    size = int(1.25 * size)
-    return np.empty(size, np.int32), np.empty(size)
+    return make(int(1.25 * size))
+
+
+def ppe_work(size, work=None):
+    """``assemble_ppe``'s work arrays for ``size`` entries (``kept``)."""
+    return kept(work, size, lambda n: (np.empty(n, np.int32), np.empty(n)))
+
+
+def coarse_work(size, work=None):
+    """``solve_pcg``'s arrays for the rows of C = A P over ``size`` unknowns (``kept``:
+    ``_coarse_columns``)."""
+    return kept(work, size, lambda n: (np.empty(n, np.int32), np.empty((n, COARSE_WIDTH), np.int32),
+                                       np.empty((n, COARSE_WIDTH))))
 
 
 @numba.njit(cache=True)
@@ -285,19 +296,21 @@ def coarse_aggregates(x, y, curtain_x, size):
 
 
 @threaded(parallel=True)
-def _coarse_columns(start, stop, indices, data, agg):
-    """C = A P by rows (P: 1 where unknown i is in aggregate I): row i's entries summed by
+def _coarse_columns(start, stop, indices, data, agg, count, cols, vals):
+    """C = A P by rows (P: 1 where unknown i is in aggregate I) into ``count``, ``cols``,
+    ``vals`` (``coarse_work``; their first start.size rows): row i's entries summed by
     the aggregate of their column, in the order the row meets them, ``count[i]`` of them
     in ``cols[i]``, ``vals[i]`` (beyond ``count[i]`` unset). A row's neighbours lie within
     2h, one cell, so it meets at most ``COARSE_WIDTH`` aggregates. C gives A P e of a
     coarse vector e and P^T A y = C^T y without a product by A. A row meets its
     neighbours cell by cell, so an aggregate's entries mostly come in runs, summed in a
     register and stored at the run's end (summed in memory, each entry waited on the last
-    one's store: 2.2-2.4 against 1.9-2.0 ms on a paper step)."""
+    one's store: 2.2-2.4 against 1.9-2.0 ms on a paper step). The arrays are kept from
+    step to step: 216 bytes a row, 64 MB at the ladder's d/100 rung, fresh arrays were
+    page-faulted in each step above glibc's 32 MiB ceiling for reusing freed blocks (10,359
+    minor faults a step, all of the step's; the pass 55 ms against 26 with the arrays
+    kept)."""
     n = start.size
-    count = np.zeros(n, np.int32)
-    cols = np.empty((n, COARSE_WIDTH), np.int32)
-    vals = np.empty((n, COARSE_WIDTH))
     for i in numba.prange(n):
         k = 0
         q = 0
@@ -321,7 +334,6 @@ def _coarse_columns(start, stop, indices, data, agg):
         if last >= 0:
             vals[i, q] = total
         count[i] = k
-    return count, cols, vals
 
 
 @numba.njit(cache=True)
@@ -391,10 +403,11 @@ def _dot(a, b):
 
 
 @threaded()
-def solve_pcg(start, stop, indices, data, b, xv, tol, max_iter, agg, n_coarse):
+def solve_pcg(start, stop, indices, data, b, xv, tol, max_iter, agg, n_coarse, work):
     """Solve A x = b in place (x holds the warm start; A's rows (start, stop, indices, data)
     as ``assemble_ppe`` lays them out), preconditioned by Jacobi deflated on
-    the aggregates ``agg`` (``coarse_aggregates``; ``_precondition``). Returns
+    the aggregates ``agg`` (``coarse_aggregates``; ``_precondition``), C = A P's rows in
+    ``work`` (``coarse_work``, for at least b.size unknowns). Returns
     (iterations, relative residual); iterations == max_iter + 1 means no convergence.
     Plain loops: numba's array expressions would allocate a temporary per operation."""
     n = b.size
@@ -405,7 +418,8 @@ def solve_pcg(start, stop, indices, data, b, xv, tol, max_iter, agg, n_coarse):
     dinv = np.empty(n)
     for i in range(n):
         dinv[i] = 1.0 / data[start[i]]
-    count, cols, vals = _coarse_columns(start, stop, indices, data, agg)
+    count, cols, vals = work[0][:n], work[1][:n], work[2][:n]
+    _coarse_columns(start, stop, indices, data, agg, count, cols, vals)
     lf = _coarse_factor(agg, count, cols, vals, n_coarse)
     rc = np.zeros(n_coarse)
     r = np.empty(n)

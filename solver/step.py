@@ -12,7 +12,7 @@ from .neighbours import build_neighbours, neighbour_table
 from .operators import (ANCHOR_RAMP, corrector, filter_surface_velocity, predictor, pressure_gradient, shift_particles,
                         summation_density, surface_degree, wall_pressure, wall_wetness)
 from .particles import DUMMY, FLUID, Particles
-from .pressure import (assemble_ppe, coarse_aggregates, dirichlet_nodes, ppe_source, ppe_work, solve_pcg,
+from .pressure import (assemble_ppe, coarse_aggregates, coarse_work, dirichlet_nodes, ppe_source, ppe_work, solve_pcg,
                        surface_penalty)
 from .scene import Numerics
 from .volume_hold import VolumeHold
@@ -107,6 +107,7 @@ class ISPHState:
         self.unknown = np.full(n, -1, np.int64)  # each active particle's PPE row (``pressure.dirichlet_nodes``)
         self.wet = np.ones(n)
         self.ppe_work = None
+        self.coarse_work = None  # C = A P's rows (``pressure.coarse_work``)
         self.time = 0.0  # s since the start
         self.volume_hold = VolumeHold(particles, numerics, self.h)
 
@@ -191,8 +192,9 @@ class ISPHState:
                                            self.volume_hold.target, relaxation, num.rho0 * dt * dt, bc,
                                            self.div if mixed else self.div[:0], dt, p, self.xs, self.ys)
         agg, n_coarse = coarse_aggregates(xi, yi, self.p_.curtain_x, 2.0 * h)
+        self.coarse_work = coarse_work(rhs.size, self.coarse_work)
         its, res = solve_pcg(start, stop, indices, data, rhs, solution, num.ppe_tolerance, num.ppe_max_iterations, agg,
-                             n_coarse)
+                             n_coarse, self.coarse_work)
         if its > num.ppe_max_iterations or not np.isfinite(res):
             raise BlowUp(f"pressure Poisson equation did not converge in {num.ppe_max_iterations} "
                          f"iterations (relative residual {res:.2e})")

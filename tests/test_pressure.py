@@ -13,7 +13,7 @@ from solver.kernel import CUBIC, KERNELS, kernel_dwdr
 from solver.neighbours import build_neighbours, neighbour_table
 from solver.operators import ANCHOR_RAMP, pressure_gradient, summation_density, surface_degree
 from solver.particles import FLUID, build_particles
-from solver.pressure import assemble_ppe, coarse_aggregates, ppe_work, solve_pcg
+from solver.pressure import assemble_ppe, coarse_aggregates, coarse_work, ppe_work, solve_pcg
 
 D = 0.2
 
@@ -90,7 +90,7 @@ def test_pcg_agrees_with_a_direct_sparse_solve(disordered):
     s = disordered
     interior = s["interior"]
     agg, n_coarse = coarse_aggregates(s["x"][interior], s["y"][interior], s["p"].curtain_x, 2 * s["h"])
-    its, res = solve_pcg(*rows, b, x, 1e-12, 5000, agg, n_coarse)
+    its, res = solve_pcg(*rows, b, x, 1e-12, 5000, agg, n_coarse, coarse_work(b.size))
     assert its <= 5000 and res < 1e-12
     exact = spla.spsolve(a.tocsc(), b)
     assert np.max(np.abs(x - exact)) <= 1e-9 * np.max(np.abs(exact))
@@ -123,7 +123,8 @@ def test_pcg_iterations_do_not_grow_with_resolution():
         b = np.sin(3.0 * x) * np.cos(2.0 * y) / n**2
         agg, n_coarse = coarse_aggregates(x, y, np.inf, 4.0 / n)
         assert n_coarse == (n // 4) ** 2
-        its, res = solve_pcg(indptr[:-1], indptr[1:], indices, data, b, np.zeros(b.size), 1e-8, 2000, agg, n_coarse)
+        its, res = solve_pcg(indptr[:-1], indptr[1:], indices, data, b, np.zeros(b.size), 1e-8, 2000, agg, n_coarse,
+                             coarse_work(b.size))
         assert res < 1e-8
         iterations.append(its)
     assert max(iterations) <= 1.5 * min(iterations), iterations
