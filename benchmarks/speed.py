@@ -4,7 +4,7 @@ scaling with particle count and peak memory.
     python benchmarks/speed.py [--fidelity draft|paper|fine] [--steps 60] [--threads 1,2] [--repeat 1]
                                [--h-over-l0 2.0] [--kernel cubic] [--dummy-layers 3] [--viscosity 0]
                                [--ppe-tolerance 1e-4] [--density-relaxation 0.1]
-    python benchmarks/speed.py --ladder [--steps 40] [--repeat 1]
+    python benchmarks/speed.py --ladder [--steps 40] [--repeat 1] [--rounds 1]
 
 The first form times a whole ``solver.simulate`` run of about ``steps`` steps (probes and
 records included) of two scenes after a warm-up run (numba compiled and cached), at each
@@ -38,7 +38,11 @@ fastest of three read every rung lower than single runs, the first most (1.37 ag
 steps solve the PPE from the wave's initial pressure in more iterations the finer the
 spacing, which ten steps did not dilute (the quietest spell of 2026-12-18, one after the
 other: 2.8-5.2 PCG iterations a step and N^1.119 over 10 steps a rung, 2.3-3.7 and N^1.105
-over 40).
+over 40). With ``--rounds N`` the whole ladder runs N times over, one rung after another, and
+each rung keeps its fastest run of all: a repeat within a rung's process follows the one
+before at once, so a disturbed spell of the VM (tens of seconds to minutes) slows all of a
+large rung's repeats, and the fit's k with them (2026-12-18, back to back, ``--repeat 3``:
+N^1.088 with the d/100 rung at 1.99 us, then N^1.115 with it at 2.24).
 """
 from __future__ import annotations
 
@@ -126,17 +130,28 @@ def rung(per_depth, steps, repeat):
                       "us": result.us_per_particle_step, "its": its, "peak_mib": peak_mib()}))
 
 
-def ladder(steps, repeat):
-    rows = []
-    for per_depth in LADDER:
-        out = subprocess.run([sys.executable, __file__, "--rung", str(per_depth), "--steps", str(steps),
-                              "--repeat", str(repeat)],
-                             capture_output=True, text=True, check=True).stdout
-        row = json.loads(out.strip().splitlines()[-1])
-        rows.append(row)
-        print(f"wall  l0 = d/{per_depth:<3d} {row['particles']:7d} particles ({row['fluid']:7d} fluid)  "
-              f"{row['us']:6.2f} us/particle-step  {row['us'] * row['particles'] / row['fluid']:6.2f} us/fluid-particle-step  "
-              f"{row['its']:5.1f} PCG its/step  peak memory {row['peak_mib']:6.0f} MiB", flush=True)
+def _rung_line(row, spread=""):
+    return (f"wall  l0 = d/{row['per_depth']:<3d} {row['particles']:7d} particles ({row['fluid']:7d} fluid)  "
+            f"{row['us']:6.2f} us/particle-step  {row['us'] * row['particles'] / row['fluid']:6.2f} us/fluid-particle-step  "
+            f"{row['its']:5.1f} PCG its/step  peak memory {row['peak_mib']:6.0f} MiB{spread}")
+
+
+def ladder(steps, repeat, rounds):
+    """The ladder ``rounds`` times over, each rung's fastest kept (every round's runs listed)."""
+    runs = {per_depth: [] for per_depth in LADDER}
+    for r in range(rounds):
+        for per_depth in LADDER:
+            out = subprocess.run([sys.executable, __file__, "--rung", str(per_depth), "--steps", str(steps),
+                                  "--repeat", str(repeat)],
+                                 capture_output=True, text=True, check=True).stdout
+            runs[per_depth].append(json.loads(out.strip().splitlines()[-1]))
+            if rounds > 1:
+                print(f"round {r + 1}/{rounds}  " + _rung_line(runs[per_depth][-1]), flush=True)
+    rows = [min(runs[per_depth], key=lambda row: row["us"]) for per_depth in LADDER]
+    for row in rows:
+        spread = "" if rounds == 1 else f"  fastest of {rounds} rounds, " + " ".join(
+            f"{run['us']:.2f}" for run in runs[row["per_depth"]])
+        print(_rung_line(row, spread), flush=True)
     step_cost = np.array([r["us"] * r["particles"] for r in rows])
     for what in ("particles", "fluid"):
         n = np.array([r[what] for r in rows], float)
@@ -155,6 +170,9 @@ def main():
                     help="measure each thread count this many times, in turn, and keep the fastest (default 1): "
                          "on a VM whose cores are shared, the least disturbed run")
     ap.add_argument("--ladder", action="store_true", help="the l0 ladder of the wall scene, one thread")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="run the ladder this many times over and keep each rung's fastest (default 1): a "
+                         "disturbed spell of the VM then slows one run of a rung, not all its repeats")
     ap.add_argument("--h-over-l0", type=float, default=2.0, help="smoothing length h / l0 (default: the paper's 2)")
     ap.add_argument("--kernel", default="cubic", choices=list(KERNELS),
                     help="smoothing kernel (default: the paper's cubic spline)")
@@ -170,7 +188,7 @@ def main():
     if args.rung:
         return rung(args.rung, args.steps, args.repeat)
     if args.ladder:
-        return ladder(args.steps or 40, args.repeat)
+        return ladder(args.steps or 40, args.repeat, args.rounds)
     args.steps = args.steps or 60
     threads = [int(t) for t in args.threads.split(",")]
     numerics = solver.Numerics(h_over_l0=args.h_over_l0, kernel=args.kernel, dummy_layers=args.dummy_layers,
