@@ -25,13 +25,15 @@ ef9188e in the same run.
 ``--ladder`` runs the wall scene over l0 = d/11 ... d/100 (5,159 to 316,379 particles:
 the performance issue's 5,000 to 320,000; d/10 ... d/95 before, 4,395 to 286,111
 particles, began below that range), one thread, each rung in a process of its own so that
-its peak memory is its own, and fits the per-step cost to N^k, N counted as every particle
-and as the fluid's alone: the dummy rows behind the walls have no neighbour row of their own
-and cost almost nothing per step, and with the walls they are 29% of the particles at d/11
-but 4% at d/100, so the first fit's k carries that change of the geometry as well as the
-cost. With ``--repeat N`` each rung runs N times in its process and keeps the fastest (the
-process keeps the scene's fluid lattice, so only its first run lays out the wave, minutes at
-d/80 and beyond: the ladder with ``--repeat 3`` runs in about 7 min). On 2026-12-18 the
+its peak memory is its own, prints each rung's minor page faults a step (10,431 at d/100
+before C = A P's rows were kept, 35 after: the set-up's, spread over the run), and fits the
+per-step cost to N^k, N counted as every particle and as the fluid's alone: the dummy rows
+behind the walls have no neighbour row of their own and cost almost nothing per step, and
+with the walls they are 29% of the particles at d/11 but 4% at d/100, so the first fit's k
+carries that change of the geometry as well as the cost. With ``--repeat N`` each rung runs
+N times in its process and keeps the fastest (the process keeps the scene's fluid lattice,
+so only its first run lays out the wave, minutes at d/80 and beyond: the ladder with
+``--repeat 3`` runs in about 7 min). On 2026-12-18 the
 fastest of three read every rung lower than single runs, the first most (1.37 against
 1.60-1.85 us per particle-step at d/10, 2.62 against 2.80 at d/95), and N^1.135 against
 1.108. A rung runs 40 steps: its first
@@ -90,10 +92,12 @@ def _tottime(profile) -> dict:
 
 
 def measure(scene, steps, threads, split=True):
-    """(SimulationResult, PCG iterations per step, {stage: share}) of a
-    whole ``solver.simulate`` run of about ``steps`` steps (probes and records included),
-    after a warm-up run that compiles everything; the split leaves out the run's set-up
-    (building the particles), profiled on its own and subtracted."""
+    """(SimulationResult, PCG iterations per step, {stage: share}, minor page faults per
+    step) of a whole ``solver.simulate`` run of about ``steps`` steps (probes and records
+    included), after a warm-up run that compiles everything; the split leaves out the run's
+    set-up (building the particles), profiled on its own and subtracted. The faults count
+    the set-up's too: a step that page-faults its work arrays in afresh shows as thousands a
+    step (10,359 at d/100 before C = A P's rows were kept, ``pressure.coarse_work``)."""
     numba.set_num_threads(threads)
     state = ISPHState(build_particles(scene), scene.numerics, scene.spacing)
     duration = steps * state.time_step()
@@ -104,7 +108,9 @@ def measure(scene, steps, threads, split=True):
         ISPHState(build_particles(scene), scene.numerics, scene.spacing)
         setup.disable()
         profile.enable()
+    faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
     result = solver.simulate(scene, duration)
+    faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - faults
     profile.disable()
     shares = {}
     if split:
@@ -114,7 +120,7 @@ def measure(scene, steps, threads, split=True):
             shares[stage] = shares.get(stage, 0.0) + max(0.0, tottime - once.get(func, 0.0))
         total = sum(shares.values())
         shares = {k: v / total for k, v in shares.items()}
-    return result, float(np.mean(result.ppe_iterations[1:])), shares
+    return result, float(np.mean(result.ppe_iterations[1:])), shares, faults / result.n_steps
 
 
 def peak_mib():
@@ -124,16 +130,17 @@ def peak_mib():
 def rung(per_depth, steps, repeat):
     """One rung of the ladder, the fastest of ``repeat`` runs, printed as JSON for the parent process."""
     scene = scenes(spacing=D / per_depth)["wall"]
-    result, its, _ = min((measure(scene, steps, 1, split=False) for _ in range(repeat)),
-                         key=lambda run: run[0].us_per_particle_step)
+    result, its, _, faults = min((measure(scene, steps, 1, split=False) for _ in range(repeat)),
+                                 key=lambda run: run[0].us_per_particle_step)
     print(json.dumps({"per_depth": per_depth, "particles": result.n_particles, "fluid": result.n_fluid,
-                      "us": result.us_per_particle_step, "its": its, "peak_mib": peak_mib()}))
+                      "us": result.us_per_particle_step, "its": its, "peak_mib": peak_mib(), "faults": faults}))
 
 
 def _rung_line(row, spread=""):
     return (f"wall  l0 = d/{row['per_depth']:<3d} {row['particles']:7d} particles ({row['fluid']:7d} fluid)  "
             f"{row['us']:6.2f} us/particle-step  {row['us'] * row['particles'] / row['fluid']:6.2f} us/fluid-particle-step  "
-            f"{row['its']:5.1f} PCG its/step  peak memory {row['peak_mib']:6.0f} MiB{spread}")
+            f"{row['its']:5.1f} PCG its/step  peak memory {row['peak_mib']:6.0f} MiB  "
+            f"{row['faults']:6.0f} faults/step{spread}")
 
 
 def ladder(steps, repeat, rounds):
@@ -204,7 +211,7 @@ def main():
                 runs[t].append(measure(scene, args.steps, t))
         one = None
         for t in threads:
-            result, its, shares = min(runs[t], key=lambda run: run[0].us_per_particle_step)
+            result, its, shares, _ = min(runs[t], key=lambda run: run[0].us_per_particle_step)
             us = result.us_per_particle_step
             one = one or us
             spread = ("" if args.repeat == 1 else f"  best of {args.repeat}, " + " ".join(
