@@ -152,13 +152,12 @@ def ladder(steps, repeat, rounds):
                                   "--repeat", str(repeat)],
                                  capture_output=True, text=True, check=True).stdout
             runs[per_depth].append(json.loads(out.strip().splitlines()[-1]))
-            if rounds > 1:
-                print(f"round {r + 1}/{rounds}  " + _rung_line(runs[per_depth][-1]), flush=True)
+            print(("" if rounds == 1 else f"round {r + 1}/{rounds}  ") + _rung_line(runs[per_depth][-1]), flush=True)
     rows = [min(runs[per_depth], key=lambda row: row["us"]) for per_depth in LADDER]
-    for row in rows:
-        spread = "" if rounds == 1 else f"  fastest of {rounds} rounds, " + " ".join(
-            f"{run['us']:.2f}" for run in runs[row["per_depth"]])
-        print(_rung_line(row, spread), flush=True)
+    if rounds > 1:
+        for row in rows:
+            spread = f"  fastest of {rounds} rounds, " + " ".join(f"{run['us']:.2f}" for run in runs[row["per_depth"]])
+            print(_rung_line(row, spread), flush=True)
     step_cost = np.array([r["us"] * r["particles"] for r in rows])
     for what in ("particles", "fluid"):
         n = np.array([r[what] for r in rows], float)
