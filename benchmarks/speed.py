@@ -97,7 +97,7 @@ def measure(scene, steps, threads, split=True):
     included), after a warm-up run that compiles everything; the split leaves out the run's
     set-up (building the particles), profiled on its own and subtracted. The faults count
     the set-up's too: a step that page-faults its work arrays in afresh shows as thousands a
-    step (10,359 at d/100 before C = A P's rows were kept, ``pressure.coarse_work``)."""
+    step (10,431 at d/100 before C = A P's rows were kept, ``pressure.coarse_work``)."""
     numba.set_num_threads(threads)
     state = ISPHState(build_particles(scene), scene.numerics, scene.spacing)
     duration = steps * state.time_step()
@@ -191,6 +191,8 @@ def main():
                     help=f"the PPE source's density term (default {DEFAULT.density_relaxation:g})")
     ap.add_argument("--rung", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.rounds < 1 or args.repeat < 1:
+        ap.error(f"--rounds and --repeat take 1 or more (got {args.rounds}, {args.repeat})")
     if args.rung:
         return rung(args.rung, args.steps, args.repeat)
     if args.ladder:
