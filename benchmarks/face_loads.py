@@ -57,6 +57,13 @@ def face_loads(l0_fraction, epsilon, immersion, start, end, changes):
     return np.array(rows).T
 
 
+def wobble(t, net):
+    """The lattice-rate oscillation of the series ``net`` at times ``t``: less its tau-wide
+    running mean, smoothed over tau/20 (the knob screen's measure; its std is the rms printed)."""
+    tau = np.sqrt(D / G)
+    return running_mean(t, net - running_mean(t, net, tau), 0.05 * tau)
+
+
 def noise(series):
     return float(np.std(np.diff(series)) / np.sqrt(2.0))
 
@@ -83,7 +90,7 @@ def main():
     net = sea - lee
     tau = np.sqrt(D / G)
     mean = running_mean(t, net, 0.25 * tau)
-    wobble = running_mean(t, net - running_mean(t, net, tau), 0.05 * tau)
+    oscillation = wobble(t, net)
     print(f"curtain eps {args.epsilon:g}, d_immer/d {args.immersion:g}, l0 = d/{args.l0_fraction:g}, "
           f"t = {args.start:g}-{args.end:g} s, {t.size} steps, {' '.join(args.changes) or 'defaults'} "
           f"(forces in rho g d^2)")
@@ -91,8 +98,8 @@ def main():
           f"({100 * noise(net) / mean.max():.1f}% of the running-mean maximum)")
     print(f"net force: raw maximum {net.max():.3f}, tau/4 running-mean maximum {mean.max():.3f}, "
           f"raw/mean {net.max() / mean.max():.2f}")
-    print(f"oscillation about the tau-wide running mean (smoothed over tau/20): rms {wobble.std():.4f}, "
-          f"{wobble.std() / mean.max():.4f} of the running-mean maximum")
+    print(f"oscillation about the tau-wide running mean (smoothed over tau/20): rms {oscillation.std():.4f}, "
+          f"{oscillation.std() / mean.max():.4f} of the running-mean maximum")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from face_loads import D, G, RHO, curtain_state  # noqa: E402
+from face_loads import D, G, RHO, curtain_state, wobble  # noqa: E402
 from workbench.analysis import running_mean  # noqa: E402
 
 frac, eps, imm = float(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
@@ -47,7 +47,7 @@ while t < end:
 t, net = np.array(rows).T
 net /= RHO * G * D * D
 tau = np.sqrt(D / G)
-wob = running_mean(t, net - running_mean(t, net, tau), 0.05 * tau)
+wob = wobble(t, net)
 mean = running_mean(t, net, 0.25 * tau)
 print(f"d/{frac:g} eps {eps} imm {imm}: {t.size} steps, osc rms {wob.std():.4f} ({wob.std()/mean.max():.3f} of F_max), raw/mean {net.max()/mean.max():.2f}")
 fast = running_mean(t, net - running_mean(t, net, 0.5 * tau), 0.05 * tau)  # periods below ~tau/2: the lattice band

@@ -18,7 +18,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from face_loads import D, G, RHO, curtain_state  # noqa: E402
+from face_loads import D, G, RHO, curtain_state, wobble  # noqa: E402
 from solver.operators import wall_pressure  # noqa: E402
 from workbench.analysis import running_mean  # noqa: E402
 
@@ -46,6 +46,5 @@ tau = np.sqrt(D / G)
 print(f"curtain eps {eps:g}, d_immer/d {imm:g}, d/12, t = 1.4-2.6 s (forces in rho g d^2)")
 for name, net in zip([f"probe within {2 * f:g}h" for f in fractions] + ["stored"], a[1:] / (RHO * G * D * D)):
     mean = running_mean(a[0], net, 0.25 * tau)
-    wobble = running_mean(a[0], net - running_mean(a[0], net, tau), 0.05 * tau)
     print(f"{name:18s} raw maximum {net.max():.3f}, running-mean maximum {mean.max():.3f}, "
-          f"raw/mean {net.max() / mean.max():.2f}, oscillation rms {wobble.std():.4f}")
+          f"raw/mean {net.max() / mean.max():.2f}, oscillation rms {wobble(a[0], net).std():.4f}")
